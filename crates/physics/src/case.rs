@@ -1,0 +1,922 @@
+//! Case definition: parsing, `--set` overrides and validation.
+//!
+//! A case file (`cases/*.toml`, SPEC §5) may give any subset of the keys of
+//! the embedded paper case [`PAPER_CASE_TOML`]; the others take the paper
+//! values. Unknown keys are errors (with the nearest valid key suggested),
+//! every value is type- and range-checked, and consistency between keys is
+//! checked (drag zone inside the water column, `z_m` below `H`, at least ten
+//! particles over the depth, ...). Every error names where the value came
+//! from (file and line, or `--set`), the key, the value and the allowed range.
+//!
+//! ```
+//! let case = physics::Case::paper();
+//! assert_eq!(case.flow.depth, 0.05);
+//! let deeper = case.with_overrides(&["flow.depth=0.1"]).unwrap();
+//! assert_eq!(deeper.flow.depth, 0.1);
+//! let err = case.with_overrides(&["flow.depth=-1"]).unwrap_err();
+//! assert!(err.to_string().contains("flow.depth"));
+//! ```
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use toml::{Table, Value};
+
+use crate::closures::{Closure, Drag};
+
+/// The paper case (Kazemi et al., Table 2), compiled into the binary.
+pub const PAPER_CASE_TOML: &str = include_str!("../../../cases/kazemi2017.toml");
+
+/// Error in a case definition. The message names location, key, value and
+/// the allowed range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CaseError {
+    /// The case file could not be read.
+    #[error("cannot read case file {path}: {message}")]
+    Io { path: String, message: String },
+    /// The text is not valid TOML.
+    #[error("{origin}: not valid TOML: {message}")]
+    Syntax { origin: String, message: String },
+    /// A key that the case format does not have.
+    #[error("{origin}: unknown key `{key}`{hint}")]
+    UnknownKey {
+        origin: String,
+        key: String,
+        hint: String,
+    },
+    /// A `--set` argument that is not `KEY=VALUE`.
+    #[error("--set `{text}`: expected KEY=VALUE, e.g. --set sph.particle_spacing=0.004")]
+    BadOverride { text: String },
+    /// A value of the wrong type, out of range or inconsistent with another key.
+    #[error("{origin}: `{key}` = {value}: {allowed}")]
+    Invalid {
+        origin: String,
+        key: String,
+        value: String,
+        allowed: String,
+    },
+}
+
+/// Turbulence closure (`turbulence.model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TurbulenceModel {
+    /// Nezu–Rodi mixing length `l_m = κ (z − z_m) sqrt(1 − z/H)`.
+    MixingLength,
+    /// SPS-Smagorinsky, `ν_t = (C_s Δ)² |S|`.
+    Sps,
+    /// No turbulence model: viscosity only.
+    Laminar,
+}
+
+/// SPH kernel (`sph.kernel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelKind {
+    /// Cubic B-spline, 2-D normalisation 10/(7π h²), support 2h.
+    Cubic,
+    /// Wendland C2, 2-D normalisation 7/(4π h²), support 2h.
+    Wendland,
+}
+
+/// Wall treatment of the bed (`sph.wall`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallKind {
+    /// Generalised wall boundary of Adami, Hu & Adams (2012).
+    Adami,
+    /// Dynamic boundary particles (SPHysics / DualSPHysics DBC).
+    Dbc,
+}
+
+/// Pressure-gradient scheme (`sph.pressure_gradient`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressureGradient {
+    /// Symmetric form of paper eq 9: −Σ m_b (P_a/ρ_a² + P_b/ρ_b²) ∇_a W_ab.
+    Paper,
+    /// Difference form −Σ m_b (P_b − P_a)/(ρ_a ρ_b) ∇_a W_ab (blind to a uniform pressure).
+    Difference,
+    /// Symmetric form on the dynamic pressure P − ρ0 g (H − z), with the
+    /// buoyancy remainder g (ρ0/ρ − 1) replacing vertical gravity.
+    HydrostaticSplit,
+}
+
+/// Initial state of an SPH run (`sph.init`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Init {
+    /// At rest.
+    Rest,
+    /// `init_scale` × the steady 1-D column profile of the same case.
+    Column,
+}
+
+/// `[flow]`: the water column.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flow {
+    /// H (m): free-surface level above the datum z = 0.
+    pub depth: f64,
+    /// S0 (-): bed slope.
+    pub slope: f64,
+    /// ν0 (m²/s): kinematic viscosity.
+    pub viscosity: f64,
+    /// ρ0 (kg/m³): reference density.
+    pub density: f64,
+    /// g (m/s²): gravitational acceleration.
+    pub gravity: f64,
+}
+
+/// `[bed]`: the rough bed and its drag zone.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Bed {
+    /// z_b (m): bed level (no-slip wall of the models).
+    pub level: f64,
+    /// d_s (m): grain diameter.
+    pub grain_diameter: f64,
+    /// C_d (-): drag coefficient of the grains (0 switches drag off).
+    pub drag_coefficient: f64,
+    /// R_k (m): drag-zone thickness above z_b.
+    pub roughness_height: f64,
+}
+
+/// `[turbulence]`: the closure and its constants.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Turbulence {
+    /// Closure used by both models.
+    pub model: TurbulenceModel,
+    /// κ (-): von Kármán constant.
+    pub kappa: f64,
+    /// z_m (m): zero reference of the mixing length.
+    pub zero_reference: f64,
+    /// C_s (-): Smagorinsky constant.
+    pub smagorinsky: f64,
+    /// C_I (-): isotropic SPS constant.
+    pub ci: f64,
+}
+
+/// `[column]`: numerics of the 1-D model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ColumnSettings {
+    /// Number of finite-volume cells over z_b..H (-).
+    pub cells: usize,
+    /// Grid clustering strength towards the bed and the drag-zone edge (-); 0 = uniform.
+    pub stretching: f64,
+    /// Newton stopping tolerance on the scaled residual norm (-).
+    pub tolerance: f64,
+}
+
+/// `[sph]`: numerics of the SPH model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SphSettings {
+    /// d_p (m): particle spacing.
+    pub particle_spacing: f64,
+    /// Kernel function.
+    pub kernel: KernelKind,
+    /// h / d_p (-).
+    pub smoothing_ratio: f64,
+    /// c0 (m/s): numerical speed of sound.
+    pub sound_speed: f64,
+    /// L (m): periodic domain length.
+    pub length: f64,
+    /// Wall treatment.
+    pub wall: WallKind,
+    /// δ of δ-SPH density diffusion (-); 0 = off.
+    pub density_diffusion: f64,
+    /// Pressure-gradient scheme.
+    pub pressure_gradient: PressureGradient,
+    /// Particle-shifting coefficient (-); 0 = off.
+    pub shifting: f64,
+    /// Courant number (-).
+    pub cfl: f64,
+    /// Initial state.
+    pub init: Init,
+    /// Scale of the 1-D profile for `init = "column"` (-).
+    pub init_scale: f64,
+    /// (s) physical end time.
+    pub t_end: f64,
+    /// (s) time at which averaging starts.
+    pub average_from: f64,
+    /// (s) sampling interval of the averages.
+    pub sample_every: f64,
+    /// (s) physical time between checkpoints.
+    pub checkpoint_every: f64,
+}
+
+/// `[verify]`: tolerances of the cross-check harness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VerifySettings {
+    /// Max relative L2 velocity error E_u (-).
+    pub e_u: f64,
+    /// Max relative L2 error of the plane-flux total stress E_τ (-).
+    pub e_tau: f64,
+    /// Max relative discharge trend over the averaging window (-).
+    pub steadiness: f64,
+}
+
+/// A complete, validated case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Short name (used for output directories).
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    pub flow: Flow,
+    pub bed: Bed,
+    pub turbulence: Turbulence,
+    pub column: ColumnSettings,
+    pub sph: SphSettings,
+    pub verify: VerifySettings,
+}
+
+/// Where each key's value came from, for error messages.
+type Origins = BTreeMap<String, String>;
+
+impl Case {
+    /// The embedded paper case.
+    pub fn paper() -> Case {
+        Case::from_toml(PAPER_CASE_TOML, "embedded paper case", &[])
+            .expect("the embedded paper case is valid")
+    }
+
+    /// Read a case file and apply `--set` overrides (`KEY=VALUE`).
+    pub fn from_file(path: &Path, overrides: &[&str]) -> Result<Case, CaseError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Case::from_toml(&text, &path.display().to_string(), overrides)
+    }
+
+    /// Parse a case from TOML text (`origin` names it in messages), with
+    /// `--set` overrides applied on top.
+    pub fn from_toml(text: &str, origin: &str, overrides: &[&str]) -> Result<Case, CaseError> {
+        let base: Table = PAPER_CASE_TOML
+            .parse()
+            .expect("the embedded paper case is valid TOML");
+        let user: Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| CaseError::Syntax {
+                origin: syntax_origin(origin, text, &e),
+                message: e.message().to_string(),
+            })?;
+        let mut merged = base.clone();
+        let mut origins = Origins::new();
+        merge(&base, &mut merged, &user, "", &mut origins, &|key| {
+            format!("{origin}:{}", line_of(text, key))
+        })?;
+        for o in overrides {
+            apply_override(&base, &mut merged, o, &mut origins)?;
+        }
+        Case::from_table(&merged, &origins)
+    }
+
+    /// This case with `KEY=VALUE` overrides applied, re-validated.
+    pub fn with_overrides(&self, overrides: &[&str]) -> Result<Case, CaseError> {
+        let text = self.to_toml();
+        Case::from_toml(&text, &format!("case `{}`", self.name), overrides)
+    }
+
+    /// The resolved case as TOML (every key).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a case always serialises")
+    }
+
+    /// A stable 64-bit FNV-1a hash of the resolved case (for checkpoints).
+    pub fn hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in self.to_toml().bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        h
+    }
+
+    /// H' = H − z_b (m): water-column height above the bed.
+    pub fn column_height(&self) -> f64 {
+        self.flow.depth - self.bed.level
+    }
+
+    /// u* = sqrt(g S0 (H − z_b)) (m/s): shear velocity at the bed.
+    pub fn shear_velocity(&self) -> f64 {
+        (self.flow.gravity * self.flow.slope * self.column_height()).sqrt()
+    }
+
+    /// Linear shear law of steady uniform flow, τ(z) = ρ g S0 (H − z) (Pa).
+    pub fn linear_shear_stress(&self, z: f64) -> f64 {
+        self.flow.density * self.flow.gravity * self.flow.slope * (self.flow.depth - z)
+    }
+
+    /// The turbulence closure of this case.
+    pub fn closure(&self) -> Closure {
+        Closure::from_case(self)
+    }
+
+    /// The bed-drag law of this case.
+    pub fn drag(&self) -> Drag {
+        Drag::from_case(self)
+    }
+
+    /// h = smoothing_ratio · d_p (m): SPH smoothing length.
+    pub fn smoothing_length(&self) -> f64 {
+        self.sph.smoothing_ratio * self.sph.particle_spacing
+    }
+
+    /// Wall-particle layers needed to cover the kernel support 2h (at least 3).
+    pub fn wall_layers(&self) -> usize {
+        ((2.0 * self.sph.smoothing_ratio - 1e-9).ceil() as usize).max(3)
+    }
+
+    fn from_table(t: &Table, origins: &Origins) -> Result<Case, CaseError> {
+        let r = Reader { t, origins };
+        use Bound::*;
+        let flow = Flow {
+            depth: r.num(
+                "flow.depth",
+                Open(0.0),
+                Closed(1e3),
+                "m (free-surface level above the datum)",
+            )?,
+            slope: r.num("flow.slope", Open(0.0), Closed(0.1), "-")?,
+            viscosity: r.num("flow.viscosity", Open(0.0), Closed(1.0), "m^2/s")?,
+            density: r.num("flow.density", Open(0.0), Closed(1e5), "kg/m^3")?,
+            gravity: r.num("flow.gravity", Open(0.0), Closed(100.0), "m/s^2")?,
+        };
+        let bed = Bed {
+            level: r.num("bed.level", Open(-1e3), Open(flow.depth), "m")?,
+            grain_diameter: r.num("bed.grain_diameter", Open(0.0), Closed(10.0), "m")?,
+            drag_coefficient: r.num("bed.drag_coefficient", Closed(0.0), Closed(100.0), "-")?,
+            roughness_height: r.num("bed.roughness_height", Closed(0.0), Closed(1e3), "m")?,
+        };
+        let height = flow.depth - bed.level;
+        if bed.level + bed.roughness_height >= flow.depth {
+            return Err(r.invalid(
+                "bed.roughness_height",
+                format!(
+                    "the drag zone z_b..z_b+R_k must lie inside the water column: \
+                     allowed 0 <= R_k < flow.depth - bed.level = {height} m"
+                ),
+            ));
+        }
+        let turbulence = Turbulence {
+            model: r.choice("turbulence.model")?,
+            kappa: r.num("turbulence.kappa", Open(0.0), Closed(1.0), "-")?,
+            zero_reference: r.num(
+                "turbulence.zero_reference",
+                Closed(bed.level),
+                Open(flow.depth),
+                "m (between bed.level and flow.depth)",
+            )?,
+            smagorinsky: r.num("turbulence.smagorinsky", Open(0.0), Closed(1.0), "-")?,
+            ci: r.num("turbulence.ci", Closed(0.0), Closed(1.0), "-")?,
+        };
+        let column = ColumnSettings {
+            cells: r.int("column.cells", 10, 1_000_000)?,
+            stretching: r.num("column.stretching", Closed(0.0), Closed(10.0), "-")?,
+            tolerance: r.num("column.tolerance", Open(0.0), Closed(1e-2), "-")?,
+        };
+        let sph = SphSettings {
+            particle_spacing: r.num(
+                "sph.particle_spacing",
+                Open(0.0),
+                Closed(height / 10.0),
+                "m (at least 10 particles over flow.depth - bed.level)",
+            )?,
+            kernel: r.choice("sph.kernel")?,
+            smoothing_ratio: r.num("sph.smoothing_ratio", Closed(1.0), Closed(3.0), "-")?,
+            sound_speed: r.num("sph.sound_speed", Open(0.0), Closed(1e4), "m/s")?,
+            length: r.num("sph.length", Open(0.0), Closed(1e3), "m")?,
+            wall: r.choice("sph.wall")?,
+            density_diffusion: r.num("sph.density_diffusion", Closed(0.0), Closed(1.0), "-")?,
+            pressure_gradient: r.choice("sph.pressure_gradient")?,
+            shifting: r.num("sph.shifting", Closed(0.0), Closed(10.0), "-")?,
+            cfl: r.num("sph.cfl", Open(0.0), Closed(1.0), "-")?,
+            init: r.choice("sph.init")?,
+            init_scale: r.num("sph.init_scale", Closed(0.0), Closed(10.0), "-")?,
+            t_end: r.num("sph.t_end", Open(0.0), Closed(1e5), "s")?,
+            average_from: r.num("sph.average_from", Closed(0.0), Closed(1e5), "s")?,
+            sample_every: r.num("sph.sample_every", Open(0.0), Closed(1e3), "s")?,
+            checkpoint_every: r.num("sph.checkpoint_every", Open(0.0), Closed(1e5), "s")?,
+        };
+        let cells_in_length = sph.length / sph.particle_spacing;
+        if (cells_in_length - cells_in_length.round()).abs() > 1e-6 * cells_in_length
+            || cells_in_length.round() < 4.0
+        {
+            return Err(r.invalid(
+                "sph.length",
+                format!(
+                    "must be a whole number (>= 4) of sph.particle_spacing = {} m; \
+                     nearest allowed: {} m",
+                    sph.particle_spacing,
+                    cells_in_length.round().max(4.0) * sph.particle_spacing
+                ),
+            ));
+        }
+        let support = 2.0 * sph.smoothing_ratio * sph.particle_spacing;
+        if sph.length < 2.0 * support {
+            return Err(r.invalid(
+                "sph.length",
+                format!(
+                    "must be at least twice the kernel support 2h = {support} m, \
+                     i.e. >= {} m",
+                    2.0 * support
+                ),
+            ));
+        }
+        if sph.average_from >= sph.t_end {
+            return Err(r.invalid(
+                "sph.average_from",
+                format!("must be below sph.t_end = {} s", sph.t_end),
+            ));
+        }
+        let verify = VerifySettings {
+            e_u: r.num("verify.e_u", Open(0.0), Closed(10.0), "-")?,
+            e_tau: r.num("verify.e_tau", Open(0.0), Closed(10.0), "-")?,
+            steadiness: r.num("verify.steadiness", Open(0.0), Closed(10.0), "-")?,
+        };
+        let name = r.string("name")?;
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.')
+        {
+            return Err(r.invalid(
+                "name",
+                "must be non-empty and use only letters, digits, '-', '_' and '.' \
+                 (it names output directories)"
+                    .into(),
+            ));
+        }
+        Ok(Case {
+            name,
+            description: r.string("description")?,
+            flow,
+            bed,
+            turbulence,
+            column,
+            sph,
+            verify,
+        })
+    }
+}
+
+impl fmt::Display for Case {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} — {}", self.name, self.description)
+    }
+}
+
+enum Bound {
+    Open(f64),
+    Closed(f64),
+}
+
+impl Bound {
+    fn admits_above(&self, v: f64) -> bool {
+        match *self {
+            Bound::Open(b) => v > b,
+            Bound::Closed(b) => v >= b,
+        }
+    }
+    fn admits_below(&self, v: f64) -> bool {
+        match *self {
+            Bound::Open(b) => v < b,
+            Bound::Closed(b) => v <= b,
+        }
+    }
+}
+
+struct Reader<'a> {
+    t: &'a Table,
+    origins: &'a Origins,
+}
+
+impl Reader<'_> {
+    fn get(&self, key: &str) -> &Value {
+        let mut cur = self.t;
+        let parts: Vec<&str> = key.split('.').collect();
+        for p in &parts[..parts.len() - 1] {
+            cur = cur[*p]
+                .as_table()
+                .expect("sections are tables (checked on merge)");
+        }
+        &cur[parts[parts.len() - 1]]
+    }
+
+    fn origin(&self, key: &str) -> String {
+        self.origins
+            .get(key)
+            .cloned()
+            .unwrap_or_else(|| "default (paper case)".into())
+    }
+
+    fn invalid(&self, key: &str, allowed: String) -> CaseError {
+        CaseError::Invalid {
+            origin: self.origin(key),
+            key: key.into(),
+            value: self.get(key).to_string(),
+            allowed,
+        }
+    }
+
+    fn num(&self, key: &str, lo: Bound, hi: Bound, unit: &str) -> Result<f64, CaseError> {
+        let v = match self.get(key) {
+            Value::Float(f) => *f,
+            Value::Integer(i) => *i as f64,
+            _ => return Err(self.invalid(key, format!("expected a number ({unit})"))),
+        };
+        if !v.is_finite() || !lo.admits_above(v) || !hi.admits_below(v) {
+            let l = match lo {
+                Bound::Open(b) => format!("{b} < "),
+                Bound::Closed(b) => format!("{b} <= "),
+            };
+            let h = match hi {
+                Bound::Open(b) => format!(" < {b}"),
+                Bound::Closed(b) => format!(" <= {b}"),
+            };
+            return Err(self.invalid(key, format!("out of range: allowed {l}{key}{h} ({unit})")));
+        }
+        Ok(v)
+    }
+
+    fn int(&self, key: &str, lo: i64, hi: i64) -> Result<usize, CaseError> {
+        match self.get(key) {
+            Value::Integer(i) if (lo..=hi).contains(i) => Ok(*i as usize),
+            Value::Integer(_) => {
+                Err(self.invalid(key, format!("out of range: allowed {lo} <= {key} <= {hi}")))
+            }
+            _ => Err(self.invalid(key, format!("expected a whole number in {lo}..={hi}"))),
+        }
+    }
+
+    fn string(&self, key: &str) -> Result<String, CaseError> {
+        match self.get(key) {
+            Value::String(s) => Ok(s.clone()),
+            _ => Err(self.invalid(key, "expected a string".into())),
+        }
+    }
+
+    fn choice<T: for<'de> Deserialize<'de>>(&self, key: &str) -> Result<T, CaseError> {
+        let allowed = choices(key);
+        let s = match self.get(key) {
+            Value::String(s) => s.clone(),
+            _ => return Err(self.invalid(key, format!("expected one of {allowed}"))),
+        };
+        T::deserialize(Value::String(s))
+            .map_err(|_| self.invalid(key, format!("expected one of {allowed}")))
+    }
+}
+
+fn choices(key: &str) -> &'static str {
+    match key {
+        "turbulence.model" => "\"mixing-length\", \"sps\", \"laminar\"",
+        "sph.kernel" => "\"cubic\", \"wendland\"",
+        "sph.wall" => "\"adami\", \"dbc\"",
+        "sph.pressure_gradient" => "\"paper\", \"difference\", \"hydrostatic-split\"",
+        "sph.init" => "\"rest\", \"column\"",
+        _ => "the documented values",
+    }
+}
+
+/// Merge `user` into `merged`, rejecting keys that `base` does not have and
+/// values whose TOML kind differs from the base (sections vs values).
+fn merge(
+    base: &Table,
+    merged: &mut Table,
+    user: &Table,
+    prefix: &str,
+    origins: &mut Origins,
+    locate: &dyn Fn(&str) -> String,
+) -> Result<(), CaseError> {
+    for (k, v) in user {
+        let full = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        let Some(b) = base.get(k) else {
+            return Err(CaseError::UnknownKey {
+                origin: locate(&full),
+                key: full.clone(),
+                hint: suggestion(&full, base, prefix),
+            });
+        };
+        match (b, v) {
+            (Value::Table(bt), Value::Table(ut)) => {
+                let mt = merged[k].as_table_mut().expect("merged mirrors base");
+                merge(bt, mt, ut, &full, origins, locate)?;
+            }
+            (Value::Table(_), _) => {
+                return Err(CaseError::Invalid {
+                    origin: locate(&full),
+                    key: full.clone(),
+                    value: v.to_string(),
+                    allowed: format!("`{full}` is a section ([{full}]), not a value"),
+                })
+            }
+            (_, Value::Table(_)) => {
+                return Err(CaseError::Invalid {
+                    origin: locate(&full),
+                    key: full.clone(),
+                    value: "a table".into(),
+                    allowed: "expected a value, not a section".into(),
+                })
+            }
+            _ => {
+                merged.insert(k.clone(), v.clone());
+                origins.insert(full.clone(), locate(&full));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn apply_override(
+    base: &Table,
+    merged: &mut Table,
+    text: &str,
+    origins: &mut Origins,
+) -> Result<(), CaseError> {
+    let Some((key, raw)) = text.split_once('=') else {
+        return Err(CaseError::BadOverride { text: text.into() });
+    };
+    let key = key.trim();
+    let raw = raw.trim();
+    if key.is_empty() {
+        return Err(CaseError::BadOverride { text: text.into() });
+    }
+    // A value is read as TOML (numbers, booleans, quoted strings); anything
+    // else is taken as a bare string (`turbulence.model=laminar`).
+    let value = format!("v = {raw}")
+        .parse::<Table>()
+        .ok()
+        .and_then(|t| t.get("v").cloned())
+        .filter(|v| !v.is_table())
+        .unwrap_or_else(|| Value::String(raw.to_string()));
+    let mut user = Table::new();
+    let parts: Vec<&str> = key.split('.').collect();
+    {
+        let mut cur = &mut user;
+        for p in &parts[..parts.len() - 1] {
+            cur = cur
+                .entry(p.to_string())
+                .or_insert_with(|| Value::Table(Table::new()))
+                .as_table_mut()
+                .expect("fresh table");
+        }
+        cur.insert(parts[parts.len() - 1].to_string(), value);
+    }
+    let origin = format!("--set {text}");
+    merge(base, merged, &user, "", origins, &|_| origin.clone())
+}
+
+/// "did you mean" hint: the nearest valid key of the same section, or any
+/// section key when the section itself is unknown.
+fn suggestion(full: &str, base: &Table, prefix: &str) -> String {
+    let mut candidates: Vec<String> = base
+        .keys()
+        .map(|k| {
+            if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            }
+        })
+        .collect();
+    if prefix.is_empty() {
+        // top-level typo: also consider section.key names
+        for (s, v) in base {
+            if let Value::Table(t) = v {
+                candidates.extend(t.keys().map(|k| format!("{s}.{k}")));
+            }
+        }
+    }
+    let best = candidates
+        .iter()
+        .map(|c| (levenshtein(full, c), c))
+        .min_by_key(|(d, _)| *d);
+    match best {
+        Some((d, c)) if d <= (full.len() / 2).max(3) => format!("; did you mean `{c}`?"),
+        _ => {
+            let mut keys: Vec<&str> = candidates.iter().map(String::as_str).collect();
+            keys.truncate(20);
+            format!("; valid keys here: {}", keys.join(", "))
+        }
+    }
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur[j + 1] = (prev[j] + usize::from(ca != *cb))
+                .min(prev[j + 1] + 1)
+                .min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// 1-based line of `section.key` in a TOML text (0 when not found).
+fn line_of(text: &str, full: &str) -> usize {
+    let (section, key) = match full.rsplit_once('.') {
+        Some((s, k)) => (s, k),
+        None => ("", full),
+    };
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim();
+        if let Some(rest) = l.strip_prefix('[') {
+            current = rest.trim_end_matches(']').trim().to_string();
+            if current == full {
+                return i + 1;
+            }
+            continue;
+        }
+        if current == section {
+            if let Some((k, _)) = l.split_once('=') {
+                if k.trim() == key {
+                    return i + 1;
+                }
+            }
+        }
+    }
+    0
+}
+
+fn syntax_origin(origin: &str, text: &str, e: &toml::de::Error) -> String {
+    match e.span() {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            format!("{origin}:{line}")
+        }
+        None => origin.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(overrides: &[&str]) -> String {
+        Case::paper()
+            .with_overrides(overrides)
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn paper_case_has_table_2_values() {
+        let c = Case::paper();
+        assert_eq!(c.flow.depth, 0.05);
+        assert_eq!(c.flow.slope, 0.004);
+        assert_eq!(c.bed.level, -0.008);
+        assert_eq!(c.bed.grain_diameter, 0.024);
+        assert_eq!(c.turbulence.zero_reference, -0.0035);
+        assert_eq!(c.turbulence.model, TurbulenceModel::MixingLength);
+        assert_eq!(c.sph.length, 0.2);
+        assert!((c.column_height() - 0.058).abs() < 1e-15);
+    }
+
+    #[test]
+    fn round_trip_through_toml_is_identity() {
+        let c = Case::paper();
+        let again = Case::from_toml(&c.to_toml(), "rt", &[]).unwrap();
+        assert_eq!(c, again);
+        assert_eq!(c.hash(), again.hash());
+        let other = c.with_overrides(&["flow.slope=0.003"]).unwrap();
+        assert_ne!(c.hash(), other.hash());
+    }
+
+    #[test]
+    fn overrides_parse_numbers_and_bare_strings() {
+        let c = Case::paper()
+            .with_overrides(&[
+                "flow.depth=0.1",
+                "turbulence.model=laminar",
+                "column.cells=50",
+            ])
+            .unwrap();
+        assert_eq!(c.flow.depth, 0.1);
+        assert_eq!(c.turbulence.model, TurbulenceModel::Laminar);
+        assert_eq!(c.column.cells, 50);
+    }
+
+    #[test]
+    fn negative_depth_names_key_and_range() {
+        let m = err(&["flow.depth=-0.05"]);
+        assert!(m.contains("flow.depth") && m.contains("--set"), "{m}");
+        assert!(m.contains("0 < flow.depth"), "{m}");
+    }
+
+    #[test]
+    fn unknown_key_suggests_nearest() {
+        let m = err(&["flow.dept=0.1"]);
+        assert!(m.contains("unknown key `flow.dept`"), "{m}");
+        assert!(m.contains("did you mean `flow.depth`"), "{m}");
+    }
+
+    #[test]
+    fn unknown_key_in_file_names_line() {
+        let text = "name = \"x\"\n[flow]\ndepth = 0.05\nslop = 0.001\n";
+        let m = Case::from_toml(text, "x.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(m.starts_with("x.toml:4"), "{m}");
+        assert!(m.contains("flow.slope"), "{m}");
+    }
+
+    #[test]
+    fn non_numeric_value_rejected() {
+        let m = err(&["flow.depth=abc"]);
+        assert!(
+            m.contains("flow.depth") && m.contains("expected a number"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn drag_zone_above_surface_rejected() {
+        let m = err(&["bed.roughness_height=0.1"]);
+        assert!(
+            m.contains("bed.roughness_height") && m.contains("drag zone"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn zero_reference_above_surface_rejected() {
+        let m = err(&["turbulence.zero_reference=0.06"]);
+        assert!(
+            m.contains("turbulence.zero_reference") && m.contains("< 0.05"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn bad_choice_lists_allowed() {
+        let m = err(&["turbulence.model=kepsilon"]);
+        assert!(m.contains("\"mixing-length\", \"sps\", \"laminar\""), "{m}");
+    }
+
+    #[test]
+    fn length_must_be_whole_number_of_spacings() {
+        let m = err(&["sph.length=0.2003"]);
+        assert!(
+            m.contains("sph.length") && m.contains("whole number"),
+            "{m}"
+        );
+    }
+
+    #[test]
+    fn too_coarse_particles_rejected() {
+        let m = err(&["sph.particle_spacing=0.01"]);
+        assert!(m.contains("at least 10 particles"), "{m}");
+    }
+
+    #[test]
+    fn syntax_error_names_line() {
+        let m = Case::from_toml("name = \"x\"\n[flow\n", "bad.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(m.starts_with("bad.toml:2"), "{m}");
+    }
+
+    #[test]
+    fn bad_override_syntax() {
+        assert!(err(&["flow.depth"]).contains("expected KEY=VALUE"));
+    }
+
+    #[test]
+    fn wall_layers_cover_support() {
+        let c = Case::paper();
+        let cubic = c
+            .with_overrides(&["sph.kernel=cubic", "sph.smoothing_ratio=1.3"])
+            .unwrap();
+        assert_eq!(cubic.wall_layers(), 3);
+        assert_eq!(
+            c.with_overrides(&["sph.smoothing_ratio=2.0"])
+                .unwrap()
+                .wall_layers(),
+            4
+        );
+        assert_eq!(
+            c.with_overrides(&["sph.smoothing_ratio=2.4"])
+                .unwrap()
+                .wall_layers(),
+            5
+        );
+    }
+
+    #[test]
+    fn partial_file_takes_paper_defaults() {
+        let c = Case::from_toml("name = \"deep\"\n[flow]\ndepth = 0.1\n", "d.toml", &[]).unwrap();
+        assert_eq!(c.flow.depth, 0.1);
+        assert_eq!(c.flow.slope, 0.004);
+    }
+}

@@ -1,0 +1,285 @@
+//! Turbulence closures, bed drag and the linear shear law (SPEC §1).
+//!
+//! Both solvers call these functions; nothing here knows about grids or
+//! particles.
+//!
+//! ```text
+//! mixing length (Nezu–Rodi, zero reference z_m):
+//!     l_m(z) = κ (z − z_m) sqrt(1 − z/H)      z_m < z < H,   0 otherwise     (1.1)
+//! turbulent shear stress:
+//!     τ_xz = ρ l² |∂u/∂z| ∂u/∂z                                             (1.2)
+//! drag acceleration in the drag zone z_b <= z < z_b + R_k:
+//!     τ_d/ρ = −(C_d / (2 d_s)) |u| u                                          (1.3)
+//! SPS-Smagorinsky:
+//!     ν_t = (C_s Δ)² |S|,  |S| = sqrt(2 S_ij S_ij)
+//!     τ_ij/ρ = 2 ν_t (S_ij − S_kk δ_ij / 3) − (2/3) C_I Δ² |S|² δ_ij          (1.4)
+//! ```
+
+use crate::case::{Case, TurbulenceModel};
+
+/// Default von Kármán constant.
+pub const KAPPA: f64 = 0.41;
+
+/// A turbulence closure with its constants resolved from a case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Closure {
+    /// Nezu–Rodi mixing length, eq (1.1).
+    MixingLength {
+        /// κ (-).
+        kappa: f64,
+        /// z_m (m): zero reference.
+        zero_reference: f64,
+        /// H (m): free-surface level.
+        depth: f64,
+    },
+    /// SPS-Smagorinsky, eq (1.4).
+    Sps {
+        /// C_s (-).
+        smagorinsky: f64,
+        /// Δ (m): filter width (= d_p).
+        filter_width: f64,
+        /// C_I (-).
+        ci: f64,
+    },
+    /// No turbulence stress.
+    Laminar,
+}
+
+impl Closure {
+    /// The closure of a case (Δ = sph.particle_spacing for SPS).
+    pub fn from_case(case: &Case) -> Closure {
+        let t = &case.turbulence;
+        match t.model {
+            TurbulenceModel::MixingLength => Closure::MixingLength {
+                kappa: t.kappa,
+                zero_reference: t.zero_reference,
+                depth: case.flow.depth,
+            },
+            TurbulenceModel::Sps => Closure::Sps {
+                smagorinsky: t.smagorinsky,
+                filter_width: case.sph.particle_spacing,
+                ci: t.ci,
+            },
+            TurbulenceModel::Laminar => Closure::Laminar,
+        }
+    }
+
+    /// Length scale l(z) (m) of the 1-D (pure shear) form of the closure:
+    /// the mixing length (1.1), the constant C_s Δ for SPS (in pure shear
+    /// |S| = |∂u/∂z| so (1.4) reduces to (1.2) with l = C_s Δ), 0 for laminar.
+    pub fn length(&self, z: f64) -> f64 {
+        match *self {
+            Closure::MixingLength {
+                kappa,
+                zero_reference,
+                depth,
+            } => mixing_length(z, kappa, zero_reference, depth),
+            Closure::Sps {
+                smagorinsky,
+                filter_width,
+                ..
+            } => smagorinsky * filter_width,
+            Closure::Laminar => 0.0,
+        }
+    }
+
+    /// d l / dz (1/1) of [`Closure::length`] (used by Jacobians; 0 where l is constant).
+    pub fn length_derivative(&self, z: f64) -> f64 {
+        match *self {
+            Closure::MixingLength {
+                kappa,
+                zero_reference,
+                depth,
+            } => {
+                if z <= zero_reference || z >= depth {
+                    0.0
+                } else {
+                    let s = (1.0 - z / depth).sqrt();
+                    kappa * (s - (z - zero_reference) / (2.0 * depth * s))
+                }
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Eddy viscosity of pure shear, ν_t = l² |∂u/∂z| (m²/s).
+    pub fn eddy_viscosity(&self, z: f64, dudz: f64) -> f64 {
+        let l = self.length(z);
+        l * l * dudz.abs()
+    }
+
+    /// Turbulent shear stress per unit density, τ_xz/ρ = l² |∂u/∂z| ∂u/∂z (m²/s²), eq (1.2).
+    pub fn shear_stress_per_density(&self, z: f64, dudz: f64) -> f64 {
+        self.eddy_viscosity(z, dudz) * dudz
+    }
+
+    /// Full 2-D modelled stress per unit density, `[τ_xx, τ_xz, τ_zz]/ρ`
+    /// (m²/s²), from the velocity gradient `g = [∂u/∂x, ∂u/∂z, ∂w/∂x, ∂w/∂z]`.
+    ///
+    /// * mixing length: only the xz component, eq (1.2) with ∂u/∂z;
+    /// * SPS: eq (1.4), with the deviatoric strain in 3-D convention (S_kk/3)
+    ///   as in SPHysics / DualSPHysics;
+    /// * laminar: zero.
+    pub fn stress_per_density(&self, z: f64, g: [f64; 4]) -> [f64; 3] {
+        match *self {
+            Closure::MixingLength { .. } => [0.0, self.shear_stress_per_density(z, g[1]), 0.0],
+            Closure::Sps {
+                smagorinsky,
+                filter_width,
+                ci,
+            } => sps_stress(g, smagorinsky, filter_width, ci),
+            Closure::Laminar => [0.0; 3],
+        }
+    }
+}
+
+/// Nezu–Rodi mixing length with zero reference, eq (1.1) (m).
+pub fn mixing_length(z: f64, kappa: f64, zero_reference: f64, depth: f64) -> f64 {
+    if z <= zero_reference || z >= depth {
+        0.0
+    } else {
+        kappa * (z - zero_reference) * (1.0 - z / depth).sqrt()
+    }
+}
+
+/// SPS-Smagorinsky stress per unit density, eq (1.4): `[τ_xx, τ_xz, τ_zz]/ρ`.
+pub fn sps_stress(g: [f64; 4], smagorinsky: f64, filter_width: f64, ci: f64) -> [f64; 3] {
+    let sxx = g[0];
+    let szz = g[3];
+    let sxz = 0.5 * (g[1] + g[2]);
+    let s2 = 2.0 * (sxx * sxx + szz * szz + 2.0 * sxz * sxz); // |S|² = 2 S_ij S_ij
+    let s = s2.sqrt();
+    let l = smagorinsky * filter_width;
+    let nut = l * l * s;
+    let trace = (sxx + szz) / 3.0;
+    let iso = (2.0 / 3.0) * ci * filter_width * filter_width * s2;
+    [
+        2.0 * nut * (sxx - trace) - iso,
+        2.0 * nut * sxz,
+        2.0 * nut * (szz - trace) - iso,
+    ]
+}
+
+/// Drag of the bed grains, eq (1.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drag {
+    /// f_d = C_d / (2 d_s) (1/m).
+    pub coefficient: f64,
+    /// z_b (m): bottom of the drag zone.
+    pub bottom: f64,
+    /// z_b + R_k (m): top of the drag zone (exclusive).
+    pub top: f64,
+}
+
+impl Drag {
+    /// The drag law of a case.
+    pub fn from_case(case: &Case) -> Drag {
+        Drag {
+            coefficient: case.bed.drag_coefficient / (2.0 * case.bed.grain_diameter),
+            bottom: case.bed.level,
+            top: case.bed.level + case.bed.roughness_height,
+        }
+    }
+
+    /// Is z inside the drag zone z_b <= z < z_b + R_k?
+    pub fn in_zone(&self, z: f64) -> bool {
+        z >= self.bottom && z < self.top
+    }
+
+    /// f_d(z) (1/m): the coefficient inside the zone, 0 outside.
+    pub fn coefficient_at(&self, z: f64) -> f64 {
+        if self.in_zone(z) {
+            self.coefficient
+        } else {
+            0.0
+        }
+    }
+
+    /// Drag acceleration −f_d |u| u (m/s²) at height z.
+    pub fn acceleration(&self, z: f64, u: f64) -> f64 {
+        -self.coefficient_at(z) * u.abs() * u
+    }
+
+    /// Fraction of the interval [lo, hi] that lies in the drag zone (for
+    /// finite volumes whose cell straddles the zone edge).
+    pub fn overlap_fraction(&self, lo: f64, hi: f64) -> f64 {
+        if hi <= lo {
+            return 0.0;
+        }
+        let a = lo.max(self.bottom);
+        let b = hi.min(self.top);
+        ((b - a) / (hi - lo)).clamp(0.0, 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn mixing_length_shape() {
+        let c = Case::paper().closure();
+        assert_eq!(c.length(-0.004), 0.0); // below z_m
+        assert_eq!(c.length(0.05), 0.0); // at the surface
+        let z = 0.02;
+        assert_relative_eq!(
+            c.length(z),
+            0.41 * (0.02 + 0.0035) * (1.0f64 - 0.4).sqrt(),
+            epsilon = 1e-15
+        );
+    }
+
+    #[test]
+    fn length_derivative_matches_finite_difference() {
+        let c = Case::paper().closure();
+        for &z in &[0.0, 0.01, 0.03, 0.045] {
+            let e = 1e-7;
+            let fd = (c.length(z + e) - c.length(z - e)) / (2.0 * e);
+            assert_relative_eq!(c.length_derivative(z), fd, max_relative = 1e-6);
+        }
+    }
+
+    #[test]
+    fn sps_reduces_to_constant_mixing_length_in_pure_shear() {
+        let case = Case::paper()
+            .with_overrides(&["turbulence.model=sps"])
+            .unwrap();
+        let c = case.closure();
+        let dudz = 7.0;
+        let t = c.stress_per_density(0.01, [0.0, dudz, 0.0, 0.0]);
+        let l = 0.15 * 0.002;
+        assert_relative_eq!(t[1], l * l * dudz * dudz, max_relative = 1e-12);
+        assert_relative_eq!(
+            c.shear_stress_per_density(0.01, dudz),
+            t[1],
+            max_relative = 1e-12
+        );
+        // isotropic part: -(2/3) C_I Δ² |S|²
+        assert_relative_eq!(
+            t[0],
+            -(2.0 / 3.0) * 0.0066 * 4e-6 * dudz * dudz,
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn drag_is_resolution_independent_and_zonal() {
+        let d = Case::paper().drag();
+        assert_relative_eq!(d.coefficient, 0.5 / 0.048, epsilon = 1e-12);
+        assert_eq!(d.acceleration(0.005, 1.0), 0.0);
+        assert_relative_eq!(d.acceleration(0.0, -0.5), 0.25 * d.coefficient);
+        assert!(d.in_zone(-0.008) && !d.in_zone(0.004));
+        assert_relative_eq!(d.overlap_fraction(0.002, 0.006), 0.5);
+    }
+
+    #[test]
+    fn linear_shear_law() {
+        let c = Case::paper();
+        assert_relative_eq!(
+            c.linear_shear_stress(c.bed.level),
+            1000.0 * 9.81 * 0.004 * 0.058
+        );
+        assert_eq!(c.linear_shear_stress(c.flow.depth), 0.0);
+    }
+}

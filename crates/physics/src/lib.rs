@@ -1,0 +1,21 @@
+//! Physics shared by the roughbed column and SPH solvers.
+//!
+//! * [`case`]: the case definition (`cases/*.toml`), its parser, `--set`
+//!   overrides and validation. Entry point: [`Case::from_toml`] or
+//!   [`Case::paper`] for the embedded paper case.
+//! * [`closures`]: mixing length (Nezu–Rodi), SPS-Smagorinsky, laminar; the
+//!   bed-drag law and the linear shear law. Both solvers call these functions,
+//!   so the two models cannot drift apart.
+//! * [`io`]: atomic file writes used by every output path.
+//!
+//! Units are SI throughout (m, s, kg, Pa); the unit of every field is in its
+//! doc comment.
+
+pub mod case;
+pub mod closures;
+pub mod io;
+
+pub use case::{
+    Case, CaseError, Init, KernelKind, PressureGradient, TurbulenceModel, WallKind, PAPER_CASE_TOML,
+};
+pub use closures::{Closure, Drag};
