@@ -1,1 +1,61 @@
-fn main() {}
+//! `roughbed`: command-line front end. Resolves arguments into a checked
+//! [`physics::Case`] and calls the solver crates; no solver knows about the CLI.
+//!
+//! Exit codes: 0 success; 1 I/O or other error; 2 bad input (case file,
+//! `--set`, arguments); 3 numerical failure (Newton or root finder did not
+//! converge, SPH blow-up); 4 a verification tolerance failed.
+
+mod commands;
+
+use clap::{Parser, Subcommand};
+
+/// Turbulent open-channel flow over rough river beds: a 1-D column model
+/// and a 2-D SPH model of the same physics, cross-checked.
+#[derive(Debug, Parser)]
+#[command(name = "roughbed", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+    /// Print only errors.
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Print more detail (Newton iterations, time-step limits, ...).
+    #[arg(long, short, global = true)]
+    verbose: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// 1-D steady solve and design summary (discharge, U, f, Manning n, ...).
+    Column(commands::column::Args),
+    /// 1-D unsteady spin-up from rest (or a scaled profile) to steady state.
+    Spinup(commands::spinup::Args),
+    /// 2-D SPH run with averaging, checkpoints and VTK snapshots.
+    Sph(commands::sph::Args),
+    /// The main job: 1-D + SPH (mixing length, paper scheme, SPS), report and plots.
+    Verify(commands::verify::Args),
+    /// Refinement study of the SPH error against the 1-D reference.
+    Converge(commands::converge::Args),
+    /// Closure benchmarking: mixing length, SPS with several C_s, laminar.
+    Sweep(commands::sweep::Args),
+    /// List the bundled cases.
+    Cases(commands::cases::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let verbosity = commands::Verbosity::from_flags(cli.quiet, cli.verbose);
+    let result = match cli.command {
+        Command::Column(a) => commands::column::run(a, verbosity),
+        Command::Spinup(a) => commands::spinup::run(a, verbosity),
+        Command::Sph(a) => commands::sph::run(a, verbosity),
+        Command::Verify(a) => commands::verify::run(a, verbosity),
+        Command::Converge(a) => commands::converge::run(a, verbosity),
+        Command::Sweep(a) => commands::sweep::run(a, verbosity),
+        Command::Cases(a) => commands::cases::run(a, verbosity),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(commands::exit_code(&e));
+    }
+}

@@ -1,0 +1,13 @@
+//! `roughbed cases` (not implemented yet: being built under its issue).
+
+use super::{CaseArgs, InputError, Verbosity};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub case: CaseArgs,
+}
+
+pub fn run(_args: Args, _v: Verbosity) -> anyhow::Result<()> {
+    Err(InputError("`roughbed cases` is not implemented yet".into()).into())
+}

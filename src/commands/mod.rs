@@ -1,0 +1,114 @@
+//! One module per subcommand; shared argument handling in this file.
+
+pub mod cases;
+pub mod column;
+pub mod converge;
+pub mod sph;
+pub mod spinup;
+pub mod sweep;
+pub mod verify;
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use physics::Case;
+
+/// How much to print.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Verbosity {
+    Quiet,
+    Normal,
+    Verbose,
+}
+
+impl Verbosity {
+    pub fn from_flags(quiet: bool, verbose: bool) -> Verbosity {
+        if quiet {
+            Verbosity::Quiet
+        } else if verbose {
+            Verbosity::Verbose
+        } else {
+            Verbosity::Normal
+        }
+    }
+
+    /// Progress bars only on a terminal and when not quiet.
+    pub fn progress_bars(self) -> bool {
+        self != Verbosity::Quiet && std::io::stderr().is_terminal()
+    }
+}
+
+/// Bad user input (exit code 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);
+
+/// Numerical failure (exit code 3).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct NumericalError(pub String);
+
+/// A verification tolerance failed (exit code 4).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct ToleranceFailed(pub String);
+
+/// Map an error chain to the documented exit code.
+pub fn exit_code(e: &anyhow::Error) -> i32 {
+    for cause in e.chain() {
+        if cause.is::<physics::CaseError>() || cause.is::<InputError>() {
+            return 2;
+        }
+        if cause.is::<NumericalError>()
+            || cause.is::<column::ColumnError>()
+            || cause.is::<sph::SphError>()
+        {
+            return 3;
+        }
+        if cause.is::<ToleranceFailed>() {
+            return 4;
+        }
+    }
+    1
+}
+
+/// Case selection shared by every subcommand.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CaseArgs {
+    /// Case file (TOML, SPEC §5); default: the embedded paper case (kazemi2017).
+    #[arg(value_name = "CASE")]
+    pub case: Option<PathBuf>,
+    /// Override a case key, e.g. `--set sph.particle_spacing=0.004` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+impl CaseArgs {
+    /// Load, override and validate the case.
+    pub fn load(&self) -> anyhow::Result<Case> {
+        let sets: Vec<&str> = self.set.iter().map(String::as_str).collect();
+        let case = match &self.case {
+            Some(p) => Case::from_file(p, &sets)?,
+            None => Case::from_toml(physics::PAPER_CASE_TOML, "embedded paper case", &sets)?,
+        };
+        Ok(case)
+    }
+}
+
+/// Output directory: `--out DIR` or `out/<command>-<case>`, created if missing.
+pub fn out_dir(out: Option<&Path>, command: &str, case: &Case) -> anyhow::Result<PathBuf> {
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => PathBuf::from("out").join(format!("{command}-{}", case.name)),
+    };
+    std::fs::create_dir_all(&dir)
+        .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+    Ok(dir)
+}
+
+/// Write a file atomically, with the path in the error.
+pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    physics::io::atomic_write(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
