@@ -61,8 +61,8 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
             return 2;
         }
         if cause.is::<NumericalError>()
-            || cause.is::<column::ColumnError>()
-            || cause.is::<sph::SphError>()
+            || cause.is::<::column::ColumnError>()
+            || cause.is::<::sph::SphError>()
         {
             return 3;
         }
