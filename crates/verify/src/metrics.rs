@@ -1,0 +1,550 @@
+//! Error norms, observed orders and steadiness of the cross-check (SPEC §4).
+//!
+//! Entry points:
+//! * [`relative_l2`] — ‖a − b‖₂ / ‖b‖₂ of two equal-length slices;
+//! * [`e_u`], [`e_tau`] — the harness metrics E_u and E_τ over binned SPH
+//!   profiles, built on the general [`binned_relative_l2`];
+//! * [`observed_order`], [`decreasing`] — convergence under refinement;
+//! * [`relative_trend`] — steadiness of a discharge series q(t).
+//!
+//! ```text
+//! E_u = ‖u_sph − u_1d‖₂ / ‖u_1d‖₂   over bins with 0 < z < H − 2h              (4.1)
+//! E_τ = ‖τ_sph − τ_lin‖₂ / ‖τ_lin‖₂ over bins with z_b + R_k < z < H − 2h      (4.2)
+//! p   = d ln E / d ln d_p  (least squares);  p_i = ln(E_i/E_i+1) / ln(d_i/d_i+1) (4.3)
+//! trend = (dq/dt) · T / mean(q)   over the last window T of q(t)                (4.4)
+//! ```
+//!
+//! No function here returns NaN: empty inputs, zero reference norms and
+//! non-finite values are reported as [`MetricError`]s. In the binned metrics a
+//! bin whose z or SPH value is not finite (an empty bin) is skipped and counted
+//! in [`BinnedError::skipped`].
+
+use thiserror::Error;
+
+/// Why a metric could not be computed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum MetricError {
+    /// Two slices that must pair up element by element have different lengths.
+    #[error("length mismatch: {what} has {left} values but {right} were expected")]
+    LengthMismatch {
+        /// Which input.
+        what: &'static str,
+        /// Length of the first slice.
+        left: usize,
+        /// Length of the second slice.
+        right: usize,
+    },
+    /// Nothing to compute on.
+    #[error("no data: {what}")]
+    Empty {
+        /// Which input.
+        what: &'static str,
+    },
+    /// The reference has zero norm (or zero mean), so a relative error is undefined.
+    #[error("the reference {what} is zero, so the relative error is undefined")]
+    ZeroReference {
+        /// Which reference.
+        what: &'static str,
+    },
+    /// A value that must be finite is not.
+    #[error("{what}[{index}] is not finite ({value})")]
+    NonFinite {
+        /// Which input.
+        what: &'static str,
+        /// Index of the offending value.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A value that must be positive (for a logarithm) is not.
+    #[error("{what}[{index}] = {value} must be positive")]
+    NotPositive {
+        /// Which input.
+        what: &'static str,
+        /// Index of the offending value.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// No bin lies inside the comparison window.
+    #[error("no usable bin in the window {lo} < z < {hi} m ({skipped} non-finite bins skipped)")]
+    NoBins {
+        /// Lower window bound (m), exclusive.
+        lo: f64,
+        /// Upper window bound (m), exclusive.
+        hi: f64,
+        /// Bins in the window skipped because their value was not finite.
+        skipped: usize,
+    },
+    /// The abscissae of a fit are all equal.
+    #[error("{what}: all abscissae are equal, the slope is undefined")]
+    Degenerate {
+        /// Which fit.
+        what: &'static str,
+    },
+}
+
+fn check_len(what: &'static str, left: usize, right: usize) -> Result<(), MetricError> {
+    if left == right {
+        Ok(())
+    } else {
+        Err(MetricError::LengthMismatch { what, left, right })
+    }
+}
+
+fn check_finite(what: &'static str, v: &[f64]) -> Result<(), MetricError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(MetricError::NonFinite {
+            what,
+            index,
+            value: v[index],
+        }),
+    }
+}
+
+/// Relative L2 error ‖a − b‖₂ / ‖b‖₂ of `a` against the reference `b`.
+///
+/// Errors when the lengths differ, the slices are empty, a value is not
+/// finite, or ‖b‖₂ = 0.
+///
+/// ```
+/// let e = verify::metrics::relative_l2(&[1.0, 2.0], &[1.0, 1.0]).unwrap();
+/// assert!((e - (0.5f64).sqrt()).abs() < 1e-15);
+/// ```
+pub fn relative_l2(a: &[f64], b: &[f64]) -> Result<f64, MetricError> {
+    check_len("a (vs reference b)", a.len(), b.len())?;
+    if b.is_empty() {
+        return Err(MetricError::Empty { what: "reference b" });
+    }
+    check_finite("a", a)?;
+    check_finite("b", b)?;
+    // Scale by the largest |b| so squares neither overflow nor underflow.
+    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if scale == 0.0 {
+        return Err(MetricError::ZeroReference { what: "b" });
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        let d = (x - y) / scale;
+        let r = y / scale;
+        num += d * d;
+        den += r * r;
+    }
+    let e = (num / den).sqrt();
+    if e.is_finite() {
+        Ok(e)
+    } else {
+        // Only reachable when a is ~1e308 larger than b.
+        Err(MetricError::NonFinite {
+            what: "relative error",
+            index: 0,
+            value: e,
+        })
+    }
+}
+
+/// A relative error over binned profiles, with what it was computed on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BinnedError {
+    /// The relative L2 error (-).
+    pub value: f64,
+    /// Number of bins used.
+    pub bins: usize,
+    /// Bins inside the window skipped because z or the value was not finite.
+    pub skipped: usize,
+    /// Lower window bound (m), exclusive.
+    pub lo: f64,
+    /// Upper window bound (m), exclusive.
+    pub hi: f64,
+}
+
+/// Relative L2 error of binned `values` at bin centres `z` (m) against
+/// `reference(z)`, over the bins with `lo < z < hi` (both exclusive).
+///
+/// Bins with a non-finite z or value are skipped (counted in
+/// [`BinnedError::skipped`] when their z is in the window); a non-finite
+/// reference value is an error. Errors when no bin is usable or the reference
+/// is zero on all used bins.
+pub fn binned_relative_l2(
+    z: &[f64],
+    values: &[f64],
+    reference: &dyn Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+) -> Result<BinnedError, MetricError> {
+    check_len("values (vs z)", values.len(), z.len())?;
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    let mut skipped = 0;
+    for (&zi, &vi) in z.iter().zip(values) {
+        if !zi.is_finite() {
+            skipped += 1;
+            continue;
+        }
+        if !(zi > lo && zi < hi) {
+            continue;
+        }
+        if !vi.is_finite() {
+            skipped += 1;
+            continue;
+        }
+        a.push(vi);
+        b.push(reference(zi));
+    }
+    if a.is_empty() {
+        return Err(MetricError::NoBins { lo, hi, skipped });
+    }
+    check_finite("reference", &b)?;
+    let value = relative_l2(&a, &b)?;
+    Ok(BinnedError {
+        value,
+        bins: a.len(),
+        skipped,
+        lo,
+        hi,
+    })
+}
+
+/// E_u, eq (4.1): SPH velocity `u_sph` (m/s) at bin centres `z` (m) against
+/// the 1-D reference `u_ref(z)` (m/s), over bins with 0 < z < H − 2h.
+///
+/// * `depth` — H (m), free-surface level above the datum;
+/// * `h` — SPH smoothing length (m).
+pub fn e_u(
+    z: &[f64],
+    u_sph: &[f64],
+    u_ref: &dyn Fn(f64) -> f64,
+    depth: f64,
+    h: f64,
+) -> Result<BinnedError, MetricError> {
+    binned_relative_l2(z, u_sph, u_ref, 0.0, depth - 2.0 * h)
+}
+
+/// E_τ, eq (4.2): SPH shear stress `tau_sph` (Pa) at bin centres `z` (m)
+/// against the linear law `tau_lin(z)` (Pa), over bins above the drag zone and
+/// below the surface layer, `drag_top < z < H − 2h`.
+///
+/// * `drag_top` — z_b + R_k (m), top of the drag zone;
+/// * `depth` — H (m); `h` — SPH smoothing length (m).
+///
+/// Use it for the total stress and for the modelled turbulent stress
+/// separately (SPEC §4).
+pub fn e_tau(
+    z: &[f64],
+    tau_sph: &[f64],
+    tau_lin: &dyn Fn(f64) -> f64,
+    drag_top: f64,
+    depth: f64,
+    h: f64,
+) -> Result<BinnedError, MetricError> {
+    binned_relative_l2(z, tau_sph, tau_lin, drag_top, depth - 2.0 * h)
+}
+
+/// Least-squares line y = intercept + slope·x.
+fn fit_line(x: &[f64], y: &[f64], what: &'static str) -> Result<(f64, f64), MetricError> {
+    let n = x.len() as f64;
+    let mx = x.iter().sum::<f64>() / n;
+    let my = y.iter().sum::<f64>() / n;
+    let (mut sxx, mut sxy) = (0.0, 0.0);
+    for (xi, yi) in x.iter().zip(y) {
+        sxx += (xi - mx) * (xi - mx);
+        sxy += (xi - mx) * (yi - my);
+    }
+    if sxx <= 0.0 || !sxx.is_finite() {
+        return Err(MetricError::Degenerate { what });
+    }
+    let slope = sxy / sxx;
+    Ok((slope, my - slope * mx))
+}
+
+/// Observed order of convergence of errors under refinement.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObservedOrder {
+    /// Least-squares slope p of ln E against ln d_p (-), eq (4.3).
+    pub order: f64,
+    /// Fitted constant C of E ≈ C d_p^p (units of E / m^p).
+    pub constant: f64,
+    /// Order between successive resolutions, in input order
+    /// (`pairwise[i]` from points i and i + 1; entries whose two d_p are equal
+    /// are omitted).
+    pub pairwise: Vec<f64>,
+}
+
+/// Observed order, eq (4.3), of errors `err` at spacings `dp` (m).
+///
+/// Errors when fewer than two points, lengths differ, or a value is not
+/// finite and positive. For `err = C dp²` it returns order 2.
+pub fn observed_order(dp: &[f64], err: &[f64]) -> Result<ObservedOrder, MetricError> {
+    check_len("err (vs dp)", err.len(), dp.len())?;
+    if dp.len() < 2 {
+        return Err(MetricError::Empty {
+            what: "observed order needs at least two resolutions",
+        });
+    }
+    check_finite("dp", dp)?;
+    check_finite("err", err)?;
+    for (what, v) in [("dp", dp), ("err", err)] {
+        if let Some(index) = v.iter().position(|&x| x <= 0.0) {
+            return Err(MetricError::NotPositive {
+                what,
+                index,
+                value: v[index],
+            });
+        }
+    }
+    let lx: Vec<f64> = dp.iter().map(|x| x.ln()).collect();
+    let ly: Vec<f64> = err.iter().map(|x| x.ln()).collect();
+    let (order, intercept) = fit_line(&lx, &ly, "observed order (all dp equal)")?;
+    let pairwise = lx
+        .windows(2)
+        .zip(ly.windows(2))
+        .filter(|(x, _)| x[0] != x[1])
+        .map(|(x, y)| (y[0] - y[1]) / (x[0] - x[1]))
+        .collect();
+    Ok(ObservedOrder {
+        order,
+        constant: intercept.exp(),
+        pairwise,
+    })
+}
+
+/// True when every error is finite and strictly smaller than the one before
+/// it — errors listed in refinement order (coarsest first). A single finite
+/// error is trivially decreasing; an empty slice is not.
+pub fn decreasing(err: &[f64]) -> bool {
+    !err.is_empty() && err.iter().all(|e| e.is_finite()) && err.windows(2).all(|w| w[1] < w[0])
+}
+
+/// Relative trend of a series over its last window, eq (4.4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Trend {
+    /// slope · T / mean (-): relative change over the window; the steadiness measure.
+    pub relative: f64,
+    /// Least-squares slope (units of q per second).
+    pub slope: f64,
+    /// Mean over the window (units of q).
+    pub mean: f64,
+    /// Window length T used (s): the requested one, or the span of the data when shorter.
+    pub window: f64,
+    /// First time in the window (s).
+    pub t_from: f64,
+    /// Last time (s).
+    pub t_to: f64,
+    /// Samples in the window.
+    pub samples: usize,
+}
+
+/// Steadiness of a series `q` at times `t` (s): the least-squares slope of the
+/// samples with t ≥ t_last − `window` (s), times the window, over their mean,
+/// eq (4.4). For a discharge q(t) (m²/s), |relative| below the case's
+/// `verify.steadiness` means steady.
+///
+/// Non-finite samples are errors (a blown-up run is not steady). Errors also
+/// when fewer than two samples fall in the window, their times are all equal,
+/// the mean is zero, or `window` is not positive.
+pub fn relative_trend(t: &[f64], q: &[f64], window: f64) -> Result<Trend, MetricError> {
+    check_len("q (vs t)", q.len(), t.len())?;
+    if t.is_empty() {
+        return Err(MetricError::Empty { what: "time series" });
+    }
+    if !(window > 0.0 && window.is_finite()) {
+        return Err(MetricError::NotPositive {
+            what: "window",
+            index: 0,
+            value: window,
+        });
+    }
+    check_finite("t", t)?;
+    check_finite("q", q)?;
+    let t_to = t.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
+    let start = t_to - window;
+    let (tw, qw): (Vec<f64>, Vec<f64>) = t
+        .iter()
+        .zip(q)
+        .filter(|(&ti, _)| ti >= start)
+        .map(|(&ti, &qi)| (ti, qi))
+        .unzip();
+    if tw.len() < 2 {
+        return Err(MetricError::Empty {
+            what: "trend needs at least two samples in the window",
+        });
+    }
+    let t_from = tw.iter().fold(f64::INFINITY, |m, &x| m.min(x));
+    let (slope, _) = fit_line(&tw, &qw, "trend (all times equal)")?;
+    let mean = qw.iter().sum::<f64>() / qw.len() as f64;
+    if mean == 0.0 {
+        return Err(MetricError::ZeroReference { what: "mean of q" });
+    }
+    let span = window.min(t_to - t_from);
+    Ok(Trend {
+        relative: slope * span / mean,
+        slope,
+        mean,
+        window: span,
+        t_from,
+        t_to,
+        samples: tw.len(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn relative_l2_hand_values() {
+        // b = (3, 4): ‖b‖ = 5; a − b = (3, 4) → 1; a − b = (0, 0.5) → 0.1.
+        let e = relative_l2(&[6.0, 8.0], &[3.0, 4.0]).unwrap();
+        assert_abs_diff_eq!(e, 1.0, epsilon = 1e-15);
+        let e = relative_l2(&[3.0, 4.5], &[3.0, 4.0]).unwrap();
+        assert_abs_diff_eq!(e, 0.1, epsilon = 1e-15);
+        assert_eq!(relative_l2(&[1.0, 2.0], &[1.0, 2.0]).unwrap(), 0.0);
+        // tiny and huge magnitudes do not under/overflow
+        let e = relative_l2(&[2e-200], &[1e-200]).unwrap();
+        assert_abs_diff_eq!(e, 1.0, epsilon = 1e-12);
+        let e = relative_l2(&[2e200], &[1e200]).unwrap();
+        assert_abs_diff_eq!(e, 1.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn relative_l2_errors_never_nan() {
+        assert!(matches!(
+            relative_l2(&[], &[]),
+            Err(MetricError::Empty { .. })
+        ));
+        assert!(matches!(
+            relative_l2(&[1.0, 1.0], &[0.0, 0.0]),
+            Err(MetricError::ZeroReference { .. })
+        ));
+        assert!(matches!(
+            relative_l2(&[1.0], &[1.0, 2.0]),
+            Err(MetricError::LengthMismatch { .. })
+        ));
+        assert!(matches!(
+            relative_l2(&[1.0, f64::NAN], &[1.0, 2.0]),
+            Err(MetricError::NonFinite { index: 1, .. })
+        ));
+        assert!(matches!(
+            relative_l2(&[1.0, 2.0], &[1.0, f64::INFINITY]),
+            Err(MetricError::NonFinite { .. })
+        ));
+    }
+
+    #[test]
+    fn e_u_window_and_skips() {
+        // H = 0.05, h = 0.005 → window 0 < z < 0.04.
+        let z = [-0.004, 0.0, 0.01, 0.02, 0.03, 0.035, 0.04, 0.045];
+        let u_ref = |z: f64| 10.0 * z;
+        // in window: 0.01, 0.02, 0.03, 0.035 (0.035 is NaN: empty bin, skipped)
+        let u = [99.0, 99.0, 0.11, 0.2, 0.3, f64::NAN, 99.0, 99.0];
+        let e = e_u(&z, &u, &u_ref, 0.05, 0.005).unwrap();
+        assert_eq!(e.bins, 3);
+        assert_eq!(e.skipped, 1);
+        // ‖(0.01, 0, 0)‖ / ‖(0.1, 0.2, 0.3)‖ = 0.01 / sqrt(0.14)
+        assert_abs_diff_eq!(e.value, 0.01 / 0.14f64.sqrt(), epsilon = 1e-14);
+        assert_eq!((e.lo, e.hi), (0.0, 0.04));
+    }
+
+    #[test]
+    fn e_tau_window() {
+        // drag top 0.004, H = 0.05, h = 0.0026 → 0.004 < z < 0.0448
+        let z = [0.001, 0.003, 0.005, 0.025, 0.044, 0.046];
+        let lin = |z: f64| 2.0 * (0.05 - z);
+        let tau: Vec<f64> = z.iter().map(|&z| lin(z) * 1.1).collect();
+        let e = e_tau(&z, &tau, &lin, 0.004, 0.05, 0.0026).unwrap();
+        assert_eq!(e.bins, 3);
+        assert_abs_diff_eq!(e.value, 0.1, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn binned_no_bins_is_error() {
+        let r = e_u(&[0.045, 0.049], &[1.0, 1.0], &|_| 1.0, 0.05, 0.005);
+        assert!(matches!(r, Err(MetricError::NoBins { skipped: 0, .. })));
+        let r = e_u(&[0.01, 0.02], &[f64::NAN, f64::NAN], &|_| 1.0, 0.05, 0.005);
+        assert!(matches!(r, Err(MetricError::NoBins { skipped: 2, .. })));
+        let r = e_u(&[0.01], &[1.0], &|_| 0.0, 0.05, 0.005);
+        assert!(matches!(r, Err(MetricError::ZeroReference { .. })));
+        let r = e_u(&[0.01], &[1.0], &|_| f64::NAN, 0.05, 0.005);
+        assert!(matches!(r, Err(MetricError::NonFinite { .. })));
+    }
+
+    #[test]
+    fn observed_order_of_second_order_errors_is_two() {
+        let dp = [0.004, 0.002, 0.001];
+        let err: Vec<f64> = dp.iter().map(|d| 3.7 * d * d).collect();
+        let o = observed_order(&dp, &err).unwrap();
+        assert_abs_diff_eq!(o.order, 2.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(o.constant, 3.7, epsilon = 1e-9);
+        assert_eq!(o.pairwise.len(), 2);
+        for p in &o.pairwise {
+            assert_abs_diff_eq!(*p, 2.0, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn observed_order_mixed() {
+        // halving with error ratio 2 then 4: pairwise 1 and 2, LSQ slope 1.5
+        let o = observed_order(&[4.0, 2.0, 1.0], &[8.0, 4.0, 1.0]).unwrap();
+        assert_abs_diff_eq!(o.pairwise[0], 1.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(o.pairwise[1], 2.0, epsilon = 1e-12);
+        assert_abs_diff_eq!(o.order, 1.5, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn observed_order_errors() {
+        assert!(observed_order(&[1.0], &[1.0]).is_err());
+        assert!(observed_order(&[1.0, 2.0], &[1.0]).is_err());
+        assert!(matches!(
+            observed_order(&[1.0, 2.0], &[0.0, 1.0]),
+            Err(MetricError::NotPositive { what: "err", .. })
+        ));
+        assert!(matches!(
+            observed_order(&[1.0, 2.0], &[f64::NAN, 1.0]),
+            Err(MetricError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            observed_order(&[1.0, 1.0], &[1.0, 2.0]),
+            Err(MetricError::Degenerate { .. })
+        ));
+    }
+
+    #[test]
+    fn decreasing_cases() {
+        assert!(decreasing(&[0.1, 0.05, 0.02]));
+        assert!(!decreasing(&[0.1, 0.12, 0.02]));
+        assert!(!decreasing(&[0.1, 0.1]));
+        assert!(!decreasing(&[0.1, f64::NAN]));
+        assert!(!decreasing(&[]));
+        assert!(decreasing(&[0.3]));
+    }
+
+    #[test]
+    fn trend_of_linear_series() {
+        // q = 0.01 (1 + 0.001 t), t = 0..100 step 1; window 20 s (t = 80..100)
+        let t: Vec<f64> = (0..=100).map(|i| i as f64).collect();
+        let q: Vec<f64> = t.iter().map(|t| 0.01 * (1.0 + 0.001 * t)).collect();
+        let tr = relative_trend(&t, &q, 20.0).unwrap();
+        assert_eq!(tr.samples, 21);
+        assert_abs_diff_eq!(tr.slope, 1e-5, epsilon = 1e-15);
+        assert_abs_diff_eq!(tr.mean, 0.01 * 1.09, epsilon = 1e-15);
+        assert_abs_diff_eq!(tr.relative, 1e-5 * 20.0 / 0.0109, epsilon = 1e-12);
+        // constant series is exactly steady
+        let tr = relative_trend(&t, &vec![0.02; t.len()], 10.0).unwrap();
+        assert_eq!(tr.relative, 0.0);
+        // window longer than the data: span of the data is used
+        let tr = relative_trend(&t, &q, 1000.0).unwrap();
+        assert_eq!(tr.window, 100.0);
+        assert_eq!(tr.samples, 101);
+    }
+
+    #[test]
+    fn trend_errors() {
+        assert!(relative_trend(&[], &[], 1.0).is_err());
+        assert!(relative_trend(&[0.0, 1.0], &[1.0, f64::NAN], 1.0).is_err());
+        assert!(relative_trend(&[0.0, 1.0], &[0.0, 0.0], 2.0).is_err());
+        assert!(relative_trend(&[0.0, 1.0], &[1.0, 1.0], 0.0).is_err());
+        assert!(relative_trend(&[0.0, 1.0, 2.0], &[1.0, 1.0, 1.0], 0.5).is_err());
+    }
+}
