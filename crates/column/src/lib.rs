@@ -1,8 +1,43 @@
-//! 1-D column model (placeholder: being built under issue 2).
+//! 1-D column model of steady and unsteady uniform open-channel flow over a
+//! rough bed (SPEC §2).
+//!
+//! ```text
+//! ∂u/∂t = ∂/∂z [ (ν0 + l² |∂u/∂z|) ∂u/∂z ] + g S0 − f_d(z) |u| u,   z_b < z < H
+//! u(z_b) = 0,   ∂u/∂z(H) = 0
+//! ```
+//!
+//! Entry points:
+//! * [`solve_steady`]: steady Newton solve → [`Steady`] (nodal [`Profile`] +
+//!   design [`Summary`]);
+//! * [`spinup`]: implicit θ-scheme from rest or a scaled steady profile →
+//!   [`Spinup`] (q(t) history, time to steady, profiles at recorded times);
+//! * [`normal_depth`], [`slope_for`]: inverse design problems (Brent's
+//!   bracketing root finder).
+//!
+//! Modules: [`grid`] (stretched cell-centred grid), [`system`] (residual,
+//! analytic Jacobian, faer sparse LDLᵀ), [`newton`] (damped Newton),
+//! [`steady`], [`unsteady`], [`inverse`]. The equations are derived in
+//! `docs/column.md`.
+//!
+//! ```
+//! let case = physics::Case::paper();
+//! let s = column::solve_steady(&case).unwrap();
+//! assert!(s.summary.q > 0.0 && s.summary.iterations < 20);
+//! assert_eq!(s.velocity_at(case.bed.level), 0.0);
+//! ```
 
-/// Column solver error.
-#[derive(Debug, thiserror::Error)]
-pub enum ColumnError {
-    #[error("not implemented")]
-    NotImplemented,
-}
+pub mod error;
+pub mod grid;
+pub mod inverse;
+pub mod newton;
+pub mod steady;
+pub mod system;
+pub mod unsteady;
+
+pub use error::ColumnError;
+pub use grid::Grid;
+pub use inverse::{normal_depth, slope_for};
+pub use newton::NewtonReport;
+pub use steady::{solve_steady, solve_steady_on, LogLaw, Profile, Steady, Summary};
+pub use system::System;
+pub use unsteady::{spinup, HistoryPoint, Spinup, SpinupOptions, Start};

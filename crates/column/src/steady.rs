@@ -1,0 +1,462 @@
+//! Steady uniform flow: the Newton solve, the per-node profile and the
+//! design summary (SPEC §2).
+//!
+//! Entry point: [`solve_steady`].
+
+use physics::Case;
+use serde::Serialize;
+
+use crate::error::ColumnError;
+use crate::grid::Grid;
+use crate::newton::{self, NewtonReport};
+use crate::system::System;
+
+/// Per-node profile. Nodes are the cell faces: the bed z_b (u = 0), every
+/// interior face and the free surface H, so the stresses are exactly the
+/// finite-volume fluxes of the solve.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Profile {
+    /// z (m), increasing from z_b to H.
+    pub z: Vec<f64>,
+    /// u (m/s): 0 at the bed, linear between cell centres, zero-slope
+    /// quadratic extrapolation at the surface.
+    pub u: Vec<f64>,
+    /// ∂u/∂z (1/s): the face gradient of the flux (0 at the surface).
+    pub dudz: Vec<f64>,
+    /// l (m): mixing length (l_m, C_s Δ for SPS, 0 laminar).
+    pub lm: Vec<f64>,
+    /// ν_t = l² |∂u/∂z| (m²/s).
+    pub nut: Vec<f64>,
+    /// τ_turb = ρ l² |∂u/∂z| ∂u/∂z (Pa).
+    pub tau_turb: Vec<f64>,
+    /// τ_visc = ρ ν0 ∂u/∂z (Pa).
+    pub tau_visc: Vec<f64>,
+    /// τ_turb + τ_visc (Pa).
+    pub tau_total: Vec<f64>,
+    /// Drag acceleration −f_d |u| u in the drag zone (m/s²).
+    pub drag: Vec<f64>,
+}
+
+impl Profile {
+    /// Build the nodal profile from cell-centre velocities.
+    pub fn from_cells(case: &Case, grid: &Grid, u_cells: &[f64]) -> Profile {
+        let n = grid.cells();
+        let closure = case.closure();
+        let drag_law = case.drag();
+        let rho = case.flow.density;
+        let nu = case.flow.viscosity;
+        let mut p = Profile {
+            z: grid.faces.clone(),
+            u: Vec::with_capacity(n + 1),
+            dudz: Vec::with_capacity(n + 1),
+            lm: Vec::with_capacity(n + 1),
+            nut: Vec::with_capacity(n + 1),
+            tau_turb: Vec::with_capacity(n + 1),
+            tau_visc: Vec::with_capacity(n + 1),
+            tau_total: Vec::with_capacity(n + 1),
+            drag: Vec::with_capacity(n + 1),
+        };
+        for (k, &z) in grid.faces.iter().enumerate() {
+            let (u, g) = if k == 0 {
+                (0.0, u_cells[0] / (grid.centres[0] - z))
+            } else if k < n {
+                let (za, zb) = (grid.centres[k - 1], grid.centres[k]);
+                let g = (u_cells[k] - u_cells[k - 1]) / (zb - za);
+                (u_cells[k - 1] + g * (z - za), g)
+            } else {
+                (surface_velocity(grid, u_cells), 0.0)
+            };
+            let l = closure.length(z);
+            let nut = l * l * g.abs();
+            p.u.push(u);
+            p.dudz.push(g);
+            p.lm.push(l);
+            p.nut.push(nut);
+            p.tau_turb.push(rho * nut * g);
+            p.tau_visc.push(rho * nu * g);
+            p.tau_total.push(rho * (nut + nu) * g);
+            p.drag.push(drag_law.acceleration(z, u));
+        }
+        p
+    }
+
+    /// u(z) (m/s) by linear interpolation between nodes; 0 below the bed,
+    /// the surface velocity above H.
+    pub fn velocity_at(&self, z: f64) -> f64 {
+        let n = self.z.len();
+        if n == 0 || !z.is_finite() {
+            return 0.0;
+        }
+        if z <= self.z[0] {
+            return 0.0;
+        }
+        if z >= self.z[n - 1] {
+            return self.u[n - 1];
+        }
+        let k = self.z.partition_point(|&zk| zk <= z).clamp(1, n - 1);
+        let (z0, z1) = (self.z[k - 1], self.z[k]);
+        let t = (z - z0) / (z1 - z0);
+        self.u[k - 1] + t * (self.u[k] - self.u[k - 1])
+    }
+
+    /// CSV with the header `z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag`
+    /// (SI units: m, m/s, 1/s, m, m²/s, Pa, Pa, Pa, m/s²).
+    pub fn to_csv(&self) -> String {
+        let mut s = String::with_capacity(self.z.len() * 160);
+        s.push_str("z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag\n");
+        for k in 0..self.z.len() {
+            s.push_str(&format!(
+                "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
+                self.z[k],
+                self.u[k],
+                self.dudz[k],
+                self.lm[k],
+                self.nut[k],
+                self.tau_turb[k],
+                self.tau_visc[k],
+                self.tau_total[k],
+                self.drag[k]
+            ));
+        }
+        s
+    }
+}
+
+/// Surface velocity (m/s): the parabola through the top two cell centres
+/// with zero slope at H (second order, consistent with τ(H) = 0).
+pub(crate) fn surface_velocity(grid: &Grid, u: &[f64]) -> f64 {
+    let n = grid.cells();
+    let h = grid.top();
+    let (a, b) = (
+        (h - grid.centres[n - 2]).powi(2),
+        (h - grid.centres[n - 1]).powi(2),
+    );
+    let c = (u[n - 2] - u[n - 1]) / (a - b);
+    u[n - 1] - c * b
+}
+
+/// Fitted log law u = (u*/κ) ln((z − d)/z0) with u* = u*_datum.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LogLaw {
+    /// κ (-).
+    pub kappa: f64,
+    /// d (m): displacement (zero-plane) height.
+    pub displacement: f64,
+    /// z0 (m): roughness length.
+    pub z0: f64,
+    /// Lower end of the fitted range (m).
+    pub z_from: f64,
+    /// Upper end of the fitted range (m).
+    pub z_to: f64,
+    /// RMS misfit relative to the mean velocity of the range (-).
+    pub rms: f64,
+}
+
+/// Bulk (design) outputs. JSON keys per SPEC §6.
+///
+/// "Hydraulic depth" h = H − max(z_b, 0): the flow depth above the datum
+/// z = 0 (or above the bed if the bed is above the datum). `U` is the mean
+/// over that depth; `U_column` is the mean over the whole column z_b..H.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// q = ∫_{z_b}^{H} u dz (m²/s): discharge per unit width, whole column.
+    pub q: f64,
+    /// q over the hydraulic depth, max(z_b,0)..H (m²/s).
+    pub q_datum: f64,
+    /// U = q_datum / h (m/s): depth-mean velocity over max(z_b,0)..H.
+    #[serde(rename = "U")]
+    pub u_mean: f64,
+    /// q / (H − z_b) (m/s): mean over the whole column z_b..H.
+    #[serde(rename = "U_column")]
+    pub u_mean_column: f64,
+    /// u* = sqrt(g S0 (H − z_b)) (m/s): shear velocity at the bed.
+    pub u_star: f64,
+    /// u*_datum = sqrt(g S0 h) (m/s): shear velocity at the datum.
+    pub u_star_datum: f64,
+    /// τ_b = ρ g S0 (H − z_b) (Pa): total bed shear (grain drag + wall friction).
+    pub tau_b: f64,
+    /// ρ ν0 ∂u/∂z at z_b (Pa): the viscous (skin) part of τ_b on the wall.
+    pub tau_wall: f64,
+    /// Darcy f = 8 (u*_datum / U)² (-).
+    pub f: f64,
+    /// Chézy C = U / sqrt(h S0) (m^½/s).
+    pub chezy: f64,
+    /// Manning n = h^{2/3} S0^{1/2} / U (s/m^⅓).
+    pub manning: f64,
+    /// Froude U / sqrt(g h) (-).
+    pub froude: f64,
+    /// Reynolds U h / ν0 (-).
+    pub reynolds: f64,
+    /// u(H) (m/s).
+    pub u_surface: f64,
+    /// max u (m/s).
+    pub u_max: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final scaled residual (-).
+    pub residual: f64,
+    /// Cells of the grid.
+    pub cells: usize,
+    /// H (m): free-surface level above the datum.
+    pub depth: f64,
+    /// h (m): hydraulic depth used by U, f, C, n, Fr, Re.
+    pub hydraulic_depth: f64,
+    /// S0 (-).
+    pub slope: f64,
+    /// Fitted log law over the region above the drag zone (None for too few
+    /// points or a non-increasing profile).
+    pub log_law: Option<LogLaw>,
+}
+
+/// A converged steady solution.
+#[derive(Debug, Clone)]
+pub struct Steady {
+    /// Nodal profile (faces).
+    pub profile: Profile,
+    /// Bulk outputs.
+    pub summary: Summary,
+    /// The grid.
+    pub grid: Grid,
+    /// Cell-centre velocities (m/s), the unknowns of the solve.
+    pub u_cells: Vec<f64>,
+    /// Newton convergence record.
+    pub newton: NewtonReport,
+}
+
+impl Steady {
+    /// u(z) (m/s), see [`Profile::velocity_at`].
+    pub fn velocity_at(&self, z: f64) -> f64 {
+        self.profile.velocity_at(z)
+    }
+}
+
+/// Solve the steady column (SPEC §2) on the case's own grid.
+pub fn solve_steady(case: &Case) -> Result<Steady, ColumnError> {
+    solve_steady_on(case, Grid::for_case(case))
+}
+
+/// Solve the steady column on a given grid.
+pub fn solve_steady_on(case: &Case, grid: Grid) -> Result<Steady, ColumnError> {
+    let mut sys = System::new(case, grid)?;
+    let mut u = initial_guess(case, sys.grid());
+    let report = newton::solve(&mut sys, &mut u, None, case.column.tolerance)?;
+    Ok(finish(case, sys.grid().clone(), u, report))
+}
+
+pub(crate) fn finish(case: &Case, grid: Grid, u: Vec<f64>, report: NewtonReport) -> Steady {
+    let profile = Profile::from_cells(case, &grid, &u);
+    let summary = summarise(case, &grid, &u, &profile, &report);
+    Steady {
+        profile,
+        summary,
+        grid,
+        u_cells: u,
+        newton: report,
+    }
+}
+
+/// Local-equilibrium (log-law) initial guess: integrate the gradient that
+/// balances the linear shear law g S0 (H − z) = (ν0 + l² |g|) g up from the
+/// bed, capped in the drag zone by the velocity at which the drag alone
+/// carries the whole driving force, f_d R_k u_d² = g S0 (H − z_b). Above the
+/// drag zone this is the log law of the closure.
+pub fn initial_guess(case: &Case, grid: &Grid) -> Vec<f64> {
+    let gs = case.flow.gravity * case.flow.slope;
+    let nu = case.flow.viscosity;
+    let closure = case.closure();
+    let drag = case.drag();
+    let h = grid.top();
+    let zone = drag.top - drag.bottom;
+    let u_cap = if drag.coefficient > 0.0 && zone > 0.0 {
+        (gs * (h - grid.bottom()) / (drag.coefficient * zone)).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    let n = grid.cells();
+    let mut u = vec![0.0; n];
+    let mut prev = 0.0;
+    let mut z_prev = grid.bottom();
+    for i in 0..n {
+        let zf = grid.faces[i];
+        let tau = gs * (h - zf);
+        let l = closure.length(zf);
+        let g = 2.0 * tau / (nu + (nu * nu + 4.0 * l * l * tau).sqrt());
+        let mut ui = prev + g * (grid.centres[i] - z_prev);
+        if drag.in_zone(grid.centres[i]) {
+            ui = ui.min(u_cap);
+        }
+        u[i] = ui;
+        prev = ui;
+        z_prev = grid.centres[i];
+    }
+    u
+}
+
+/// ∫_a^b u dz (m²/s) with the piecewise-linear reconstruction of each cell
+/// (exactly u_i Δz_i for whole cells).
+pub(crate) fn integrate(grid: &Grid, u: &[f64], a: f64, b: f64) -> f64 {
+    let n = grid.cells();
+    let mut s = 0.0;
+    for i in 0..n {
+        let (lo, hi) = (grid.faces[i].max(a), grid.faces[i + 1].min(b));
+        if hi <= lo {
+            continue;
+        }
+        if lo == grid.faces[i] && hi == grid.faces[i + 1] {
+            s += u[i] * grid.widths[i];
+            continue;
+        }
+        let slope = if i == 0 {
+            (u[1] - u[0]) / (grid.centres[1] - grid.centres[0])
+        } else if i == n - 1 {
+            (u[n - 1] - u[n - 2]) / (grid.centres[n - 1] - grid.centres[n - 2])
+        } else {
+            (u[i + 1] - u[i - 1]) / (grid.centres[i + 1] - grid.centres[i - 1])
+        };
+        s += (hi - lo) * (u[i] + slope * (0.5 * (lo + hi) - grid.centres[i]));
+    }
+    s
+}
+
+fn summarise(
+    case: &Case,
+    grid: &Grid,
+    u: &[f64],
+    profile: &Profile,
+    report: &NewtonReport,
+) -> Summary {
+    let g = case.flow.gravity;
+    let s0 = case.flow.slope;
+    let rho = case.flow.density;
+    let nu = case.flow.viscosity;
+    let big_h = case.flow.depth;
+    let zb = case.bed.level;
+    let height = big_h - zb;
+    let datum = zb.max(0.0);
+    let hd = big_h - datum;
+    let q: f64 = u.iter().zip(&grid.widths).map(|(a, b)| a * b).sum();
+    let q_datum = if datum <= zb {
+        q
+    } else {
+        integrate(grid, u, datum, big_h)
+    };
+    let u_mean = q_datum / hd;
+    let u_star = (g * s0 * height).sqrt();
+    let u_star_datum = (g * s0 * hd).sqrt();
+    let u_surface = *profile.u.last().unwrap_or(&0.0);
+    Summary {
+        q,
+        q_datum,
+        u_mean,
+        u_mean_column: q / height,
+        u_star,
+        u_star_datum,
+        tau_b: rho * g * s0 * height,
+        tau_wall: profile.tau_visc.first().copied().unwrap_or(0.0),
+        f: 8.0 * (u_star_datum / u_mean).powi(2),
+        chezy: u_mean / (hd * s0).sqrt(),
+        manning: hd.powf(2.0 / 3.0) * s0.sqrt() / u_mean,
+        froude: u_mean / (g * hd).sqrt(),
+        reynolds: u_mean * hd / nu,
+        u_surface,
+        u_max: profile.u.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        iterations: report.iterations,
+        residual: report.residual,
+        cells: grid.cells(),
+        depth: big_h,
+        hydraulic_depth: hd,
+        slope: s0,
+        log_law: fit_log_law(case, grid, u, u_star_datum),
+    }
+}
+
+/// Points used by the log-law fit.
+const FIT_POINTS: usize = 24;
+/// Golden-section steps of the displacement search (bracket width × 0.618^k).
+const GOLDEN_STEPS: usize = 36;
+
+/// Least-squares fit of u = A ln(z − d) + B over the cell centres between
+/// the drag-zone top (or z_b + 0.05 H') and z_b + 0.8 H', with d found by a
+/// golden-section search on ln(z_from − d) (at most
+/// [`FIT_POINTS`] points, evenly spaced in index); κ = u*_datum / A, z0 = e^{−B/A}.
+pub fn fit_log_law(case: &Case, grid: &Grid, u: &[f64], u_star_datum: f64) -> Option<LogLaw> {
+    let zb = case.bed.level;
+    let height = case.flow.depth - zb;
+    let drag = case.drag();
+    let top = if drag.coefficient > 0.0 { drag.top } else { zb };
+    let z_from = top.max(zb + 0.05 * height);
+    let z_to = zb + 0.8 * height;
+    let all: Vec<(f64, f64)> = grid
+        .centres
+        .iter()
+        .zip(u)
+        .filter(|(z, _)| **z > z_from && **z < z_to)
+        .map(|(z, u)| (*z, *u))
+        .collect();
+    // at most FIT_POINTS points, evenly spaced in index (the grid already
+    // clusters them towards the bottom of the range)
+    let stride = all.len().div_ceil(FIT_POINTS).max(1);
+    let pts: Vec<(f64, f64)> = all.iter().step_by(stride).copied().collect();
+    if pts.len() < 4 || z_to <= z_from {
+        return None;
+    }
+    let fit = |d: f64| -> (f64, f64, f64) {
+        let m = pts.len() as f64;
+        let (mut sx, mut sy, mut sxx, mut sxy) = (0.0, 0.0, 0.0, 0.0);
+        for &(z, v) in &pts {
+            let x = (z - d).ln();
+            sx += x;
+            sy += v;
+            sxx += x * x;
+            sxy += x * v;
+        }
+        let den = m * sxx - sx * sx;
+        let a = if den.abs() > 0.0 {
+            (m * sxy - sx * sy) / den
+        } else {
+            0.0
+        };
+        let b = (sy - a * sx) / m;
+        let sse: f64 = pts
+            .iter()
+            .map(|&(z, v)| (v - a * (z - d).ln() - b).powi(2))
+            .sum();
+        (a, b, sse)
+    };
+    // golden-section search on s = ln(δ), d = z_from − δ
+    let (mut lo, mut hi) = ((1e-6 * height).ln(), (10.0 * height).ln());
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let mut x1 = hi - phi * (hi - lo);
+    let mut x2 = lo + phi * (hi - lo);
+    let obj = |s: f64| fit(z_from - s.exp()).2;
+    let (mut f1, mut f2) = (obj(x1), obj(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 < f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - phi * (hi - lo);
+            f1 = obj(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + phi * (hi - lo);
+            f2 = obj(x2);
+        }
+    }
+    let d = z_from - (0.5 * (lo + hi)).exp();
+    let (a, b, sse) = fit(d);
+    let mean = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
+    if !(a > 0.0) || !a.is_finite() || !b.is_finite() || mean <= 0.0 {
+        return None;
+    }
+    Some(LogLaw {
+        kappa: u_star_datum / a,
+        displacement: d,
+        z0: (-b / a).exp(),
+        z_from,
+        z_to,
+        rms: (sse / pts.len() as f64).sqrt() / mean,
+    })
+}

@@ -1,0 +1,304 @@
+//! Unsteady spin-up: the implicit θ-scheme (2.4) with the same Newton
+//! machinery as the steady solve.
+//!
+//! Entry point: [`spinup`]. The run starts from rest or from s × the steady
+//! profile, and stops at the first time t ≥ `t_min` at which the discharge
+//! is within `tolerance` of the steady discharge (relative). The default
+//! time step and time limit are set from the acceleration time scale
+//! T = U_column / (g S0) of the steady solution: Δt = T/400, t_max = 40 T.
+
+use physics::Case;
+use serde::Serialize;
+
+use crate::error::ColumnError;
+use crate::grid::Grid;
+use crate::newton::{self, Transient};
+use crate::steady::{self, Profile, Steady};
+use crate::system::System;
+
+/// Initial state of a spin-up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Start {
+    /// u = 0 everywhere.
+    Rest,
+    /// s × the steady profile (s >= 0).
+    Scaled(f64),
+}
+
+/// Settings of a spin-up.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpinupOptions {
+    /// Δt (s); None = T/400 with T = U_column/(g S0).
+    pub dt: Option<f64>,
+    /// θ (-) of the θ-scheme, 0.5..=1 (1 = backward Euler, 0.5 = Crank–Nicolson).
+    pub theta: f64,
+    /// Relative discharge tolerance that defines "steady" (-).
+    pub tolerance: f64,
+    /// Time limit (s); None = 40 T. Not reaching steady by then is an error.
+    pub t_max: Option<f64>,
+    /// Run at least this long (s), e.g. to compare with an SPH run of that length.
+    pub t_min: f64,
+}
+
+impl Default for SpinupOptions {
+    fn default() -> Self {
+        SpinupOptions {
+            dt: None,
+            theta: 1.0,
+            tolerance: 0.01,
+            t_max: None,
+            t_min: 0.0,
+        }
+    }
+}
+
+/// One recorded time level.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct HistoryPoint {
+    /// t (s).
+    pub t: f64,
+    /// q(t) (m²/s).
+    pub q: f64,
+    /// u(H, t) (m/s).
+    pub u_surface: f64,
+}
+
+/// Result of a spin-up.
+#[derive(Debug, Clone)]
+pub struct Spinup {
+    /// q(t), u_surface(t) at every time step (t = 0 first).
+    pub history: Vec<HistoryPoint>,
+    /// Time (s) after which q stays within the tolerance of the steady q.
+    pub t_steady: f64,
+    /// The steady solution the run approaches.
+    pub steady: Steady,
+    /// Δt used (s).
+    pub dt: f64,
+    /// θ used (-).
+    pub theta: f64,
+    /// Relative tolerance used (-).
+    pub tolerance: f64,
+    /// Time steps taken.
+    pub steps: usize,
+    /// Newton iterations summed over all steps.
+    pub newton_iterations: usize,
+    case: Case,
+    grid: Grid,
+    /// (t, cell velocities) at recorded times (every step, thinned by 2
+    /// whenever the store exceeds [`SNAPSHOT_BUDGET`] values; the last step
+    /// is always kept).
+    snapshots: Vec<(f64, Vec<f64>)>,
+}
+
+/// Maximum number of stored cell values of the snapshots (8 Mi values = 64 MiB).
+pub const SNAPSHOT_BUDGET: usize = 1 << 23;
+
+impl Spinup {
+    /// Times (s) at which a profile is stored.
+    pub fn snapshot_times(&self) -> Vec<f64> {
+        self.snapshots.iter().map(|s| s.0).collect()
+    }
+
+    /// The profile at time t (s), linear in time between stored snapshots
+    /// (clamped to the run).
+    pub fn profile_at(&self, t: f64) -> Profile {
+        Profile::from_cells(&self.case, &self.grid, &self.cells_at(t))
+    }
+
+    /// u(z, t) (m/s).
+    pub fn velocity_at(&self, t: f64, z: f64) -> f64 {
+        self.profile_at(t).velocity_at(z)
+    }
+
+    fn cells_at(&self, t: f64) -> Vec<f64> {
+        let s = &self.snapshots;
+        let k = s.partition_point(|x| x.0 <= t);
+        if k == 0 {
+            return s[0].1.clone();
+        }
+        if k >= s.len() {
+            return s[s.len() - 1].1.clone();
+        }
+        let (t0, u0) = (&s[k - 1].0, &s[k - 1].1);
+        let (t1, u1) = (&s[k].0, &s[k].1);
+        let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+        u0.iter().zip(u1).map(|(a, b)| a + w * (b - a)).collect()
+    }
+
+    /// CSV of the history: `t,q,u_surface,q_rel` (s, m²/s, m/s, -), with
+    /// q_rel = q / q_steady.
+    pub fn history_csv(&self) -> String {
+        let qs = self.steady.summary.q;
+        let mut s = String::from("t,q,u_surface,q_rel\n");
+        for h in &self.history {
+            s.push_str(&format!(
+                "{:.6e},{:.9e},{:.9e},{:.9e}\n",
+                h.t,
+                h.q,
+                h.u_surface,
+                h.q / qs
+            ));
+        }
+        s
+    }
+}
+
+/// Spin-up of the case from `start` to the steady state (SPEC §2).
+pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, ColumnError> {
+    check(
+        "theta",
+        opts.theta,
+        opts.theta >= 0.5 && opts.theta <= 1.0,
+        "allowed 0.5 <= theta <= 1",
+    )?;
+    check(
+        "tolerance",
+        opts.tolerance,
+        opts.tolerance > 0.0 && opts.tolerance < 1.0,
+        "allowed 0 < tolerance < 1",
+    )?;
+    check(
+        "t_min",
+        opts.t_min,
+        opts.t_min >= 0.0 && opts.t_min.is_finite(),
+        "allowed t_min >= 0 (s)",
+    )?;
+    if let Start::Scaled(s) = start {
+        check(
+            "scale",
+            s,
+            s >= 0.0 && s.is_finite() && s <= 100.0,
+            "allowed 0 <= scale <= 100",
+        )?;
+    }
+    let steady = steady::solve_steady(case)?;
+    let gs = case.flow.gravity * case.flow.slope;
+    let time_scale = steady.summary.u_mean_column.abs() / gs;
+    let dt = opts.dt.unwrap_or(time_scale / 400.0);
+    check("dt", dt, dt > 0.0 && dt.is_finite(), "allowed dt > 0 (s)")?;
+    let t_max = opts.t_max.unwrap_or(40.0 * time_scale).max(opts.t_min);
+    check(
+        "t_max",
+        t_max,
+        t_max > 0.0 && t_max.is_finite() && t_max / dt <= 1e8,
+        "allowed 0 < t_max <= 1e8 dt (s)",
+    )?;
+    let grid = steady.grid.clone();
+    let mut sys = System::new(case, grid.clone())?;
+    let n = grid.cells();
+    let mut u: Vec<f64> = match start {
+        Start::Rest => vec![0.0; n],
+        Start::Scaled(s) => steady.u_cells.iter().map(|x| s * x).collect(),
+    };
+    let qs = steady.summary.q;
+    let q_of = |u: &[f64]| -> f64 { u.iter().zip(&grid.widths).map(|(a, b)| a * b).sum() };
+    let mut history = vec![HistoryPoint {
+        t: 0.0,
+        q: q_of(&u),
+        u_surface: steady::surface_velocity(&grid, &u),
+    }];
+    let mut snapshots = vec![(0.0, u.clone())];
+    let mut stride = 1usize;
+    let mut u_old = u.clone();
+    let mut u_older = u.clone();
+    let mut r_old = vec![0.0; n];
+    let mut step = 0usize;
+    let mut newton_iterations = 0usize;
+    let mut t = 0.0;
+    let within = |q: f64| ((q - qs) / qs).abs() <= opts.tolerance;
+    let mut done = within(history[0].q) && opts.t_min <= 0.0;
+    while !done {
+        if t >= t_max * (1.0 - 1e-12) {
+            return Err(ColumnError::NotSteady {
+                t,
+                q: history.last().map_or(0.0, |h| h.q),
+                q_steady: qs,
+                tolerance: opts.tolerance,
+            });
+        }
+        step += 1;
+        t = step as f64 * dt;
+        sys.residual(&u_old, &mut r_old);
+        // linear extrapolation in time as the Newton start
+        for i in 0..n {
+            u[i] = if step > 1 {
+                2.0 * u_old[i] - u_older[i]
+            } else {
+                u_old[i]
+            };
+        }
+        let report = newton::solve(
+            &mut sys,
+            &mut u,
+            Some(Transient {
+                u_old: &u_old,
+                r_old: &r_old,
+                dt,
+                theta: opts.theta,
+            }),
+            case.column.tolerance,
+        )?;
+        newton_iterations += report.iterations;
+        let q = q_of(&u);
+        if !q.is_finite() {
+            return Err(ColumnError::NonFinite {
+                what: "spin-up discharge",
+                iteration: step,
+            });
+        }
+        history.push(HistoryPoint {
+            t,
+            q,
+            u_surface: steady::surface_velocity(&grid, &u),
+        });
+        done = within(q) && t >= opts.t_min - 1e-12 * dt;
+        if step % stride == 0 || done {
+            snapshots.push((t, u.clone()));
+            if snapshots.len() * n > SNAPSHOT_BUDGET {
+                let last = snapshots.len() - 1;
+                let mut k = 0;
+                snapshots.retain(|_| {
+                    let keep = k % 2 == 0 || k == last;
+                    k += 1;
+                    keep
+                });
+                stride *= 2;
+            }
+        }
+        std::mem::swap(&mut u_older, &mut u_old);
+        u_old.copy_from_slice(&u);
+    }
+    // the last entry into the tolerance band
+    let mut t_steady = history.last().map_or(0.0, |h| h.t);
+    for h in history.iter().rev() {
+        if !within(h.q) {
+            break;
+        }
+        t_steady = h.t;
+    }
+    Ok(Spinup {
+        history,
+        t_steady,
+        steady,
+        dt,
+        theta: opts.theta,
+        tolerance: opts.tolerance,
+        steps: step,
+        newton_iterations,
+        case: case.clone(),
+        grid,
+        snapshots,
+    })
+}
+
+fn check(name: &'static str, value: f64, ok: bool, allowed: &str) -> Result<(), ColumnError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(ColumnError::InvalidArgument {
+            name,
+            value,
+            allowed: allowed.into(),
+        })
+    }
+}
