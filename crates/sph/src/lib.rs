@@ -1,8 +1,525 @@
-//! 2-D SPH solver (placeholder: being built under issue 3).
+//! 2-D weakly compressible SPH solver for open-channel flow over a rough bed
+//! (SPEC §3). Entry point: [`run`].
+//!
+//! Modules (salva / DualSPHysics-like stages):
+//! * [`particles`]: structure-of-arrays storage, one `permute`, the initial lattice;
+//! * [`neighbours`]: cell-linked list (cells 2h, periodic x, counting sort each step);
+//! * [`kernel`]: cubic spline and Wendland C2 behind the [`kernel::Kernel`] trait;
+//! * [`forces`]: wall pass (Adami / DBC), pass A (continuity, δ-SPH, gradients,
+//!   closure stress), pass B (momentum), and the shared [`forces::pair_force`];
+//! * [`solver`]: state and the Monaghan predictor–corrector step, shifting;
+//! * [`timestep`]: CFL / force / viscous limits;
+//! * [`averaging`]: bin averages, time windows, plane-flux accumulators;
+//! * [`checkpoint`], [`vtk`]: output.
+//!
+//! Every gather loop sums each particle's own neighbours in a fixed order,
+//! so results are bit-identical for any number of threads.
+
+pub mod averaging;
+pub mod checkpoint;
+pub mod forces;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod solver;
+pub mod timestep;
+pub mod vtk;
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use physics::Case;
+use serde::{Deserialize, Serialize};
+
+pub use averaging::{BinProfile, PlaneFlux, WindowProfile};
+pub use solver::Solver;
+pub use timestep::DtLimit;
+
+use averaging::{interp, BinAccumulator, PlaneAccumulator, WindowAccumulator};
+use particles::Kind;
 
 /// SPH solver error.
 #[derive(Debug, thiserror::Error)]
 pub enum SphError {
-    #[error("not implemented")]
-    NotImplemented,
+    /// The simulation became unphysical.
+    #[error(
+        "SPH blow-up at step {step}, t = {time:.6} s, particle {particle}: {what}. Hint: {hint}"
+    )]
+    BlowUp {
+        /// Step number.
+        step: u64,
+        /// Simulated time (s).
+        time: f64,
+        /// Permanent particle id.
+        particle: u32,
+        /// What went wrong.
+        what: String,
+        /// What to try.
+        hint: String,
+    },
+    /// A checkpoint could not be used.
+    #[error("checkpoint {path}: {why}")]
+    Checkpoint {
+        /// File.
+        path: String,
+        /// Reason.
+        why: String,
+    },
+    /// File output failed.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// File.
+        path: String,
+        /// OS message.
+        message: String,
+    },
+    /// Invalid run options.
+    #[error("invalid SPH run options: {0}")]
+    Options(String),
+}
+
+/// Options of a run (the physics is in the case).
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Initial velocity table (z (m), u (m/s)), linear interpolation, already
+    /// scaled; `None` starts at rest (an error if the case says `init = column`).
+    pub init_profile: Option<Vec<(f64, f64)>>,
+    /// End time (s); 0 = `case.sph.t_end`.
+    pub t_end: f64,
+    /// Directory for `checkpoint.bin` (written every `sph.checkpoint_every`
+    /// s, at the end and on interrupt); `None` = no checkpoints.
+    pub checkpoint_dir: Option<PathBuf>,
+    /// Resume from `checkpoint_dir`.
+    pub resume: bool,
+    /// Polled every step; when set the run stops, checkpoints, and returns
+    /// the averages so far with `interrupted = true`.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// VTK snapshot interval (s).
+    pub vtk_every: Option<f64>,
+    /// VTK directory (default: `checkpoint_dir`).
+    pub vtk_dir: Option<PathBuf>,
+    /// Worker threads (`None` = rayon's global pool).
+    pub threads: Option<usize>,
+    /// Blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-); 0 = 0.05.
+    pub density_limit: f64,
+    /// Drift-window length (s); 0 = a quarter of the averaging interval.
+    pub window: f64,
+}
+
+/// Progress report (called about 5 times per wall second).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Progress {
+    /// Simulated time (s).
+    pub t: f64,
+    /// End time (s).
+    pub t_end: f64,
+    /// Steps done.
+    pub step: u64,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+    /// Particle-steps per wall second.
+    pub particle_steps_per_second: f64,
+    /// Current discharge per width (m²/s).
+    pub q: f64,
+}
+
+/// One row of the time history.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HistoryRow {
+    /// t (s).
+    pub t: f64,
+    /// q = Σ m u/ρ / L (m²/s).
+    pub q: f64,
+    /// Σ ½ m |u|² / L (J/m²).
+    pub kinetic_energy: f64,
+    /// max |u| (m/s).
+    pub u_max: f64,
+    /// max |ρ − ρ_H(z)|/ρ0 (-).
+    pub density_spread: f64,
+    /// Time step (s).
+    pub dt: f64,
+}
+
+/// History as CSV with a header naming the units.
+pub fn history_csv(h: &[HistoryRow]) -> String {
+    let mut s = String::from("t_s,q_m2_s,kinetic_energy_j_m2,u_max_m_s,density_spread,dt_s\n");
+    for r in h {
+        s.push_str(&format!(
+            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
+            r.t, r.q, r.kinetic_energy, r.u_max, r.density_spread, r.dt
+        ));
+    }
+    s
+}
+
+/// Run statistics.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RunStats {
+    /// Steps in this invocation.
+    pub steps: u64,
+    /// Steps in total (incl. before a resume).
+    pub total_steps: u64,
+    /// Wall time (s).
+    pub wall_seconds: f64,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+    /// Wall particles.
+    pub wall_particles: usize,
+    /// Particle-steps per wall second (all particles).
+    pub particle_steps_per_second: f64,
+    /// Last binding time-step limit.
+    pub dt_limit: DtLimit,
+    /// Last time step (s).
+    pub dt: f64,
+    /// Final simulated time (s).
+    pub t: f64,
+}
+
+/// Result of a run.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunOutput {
+    /// Time-averaged profile.
+    pub profile: BinProfile,
+    /// Time-averaged plane flux.
+    pub plane_flux: PlaneFlux,
+    /// Per-window ⟨u⟩ profiles (drift).
+    pub windows: Vec<WindowProfile>,
+    /// Time history (every `sample_every`).
+    pub history: Vec<HistoryRow>,
+    /// Relative discharge trend over the averaging window: slope × window /
+    /// mean (-); NaN with fewer than 3 samples.
+    pub trend: f64,
+    /// |trend| < case.verify.steadiness.
+    pub steady: bool,
+    /// Mean q over the averaging window (m²/s).
+    pub q_mean: f64,
+    /// Statistics.
+    pub stats: RunStats,
+    /// Stopped by the stop flag.
+    pub interrupted: bool,
+}
+
+/// Relative trend of q over rows with t ≥ t0: slope of a least-squares
+/// line × (t_last − t_first) / mean q, and the mean.
+pub fn trend(history: &[HistoryRow], t0: f64) -> (f64, f64) {
+    let r: Vec<&HistoryRow> = history.iter().filter(|h| h.t >= t0).collect();
+    if r.len() < 3 {
+        return (f64::NAN, f64::NAN);
+    }
+    let n = r.len() as f64;
+    let tm = r.iter().map(|h| h.t).sum::<f64>() / n;
+    let qm = r.iter().map(|h| h.q).sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for h in &r {
+        sxy += (h.t - tm) * (h.q - qm);
+        sxx += (h.t - tm) * (h.t - tm);
+    }
+    let slope = sxy / sxx;
+    let span = r[r.len() - 1].t - r[0].t;
+    (slope * span / qm, qm)
+}
+
+struct Loop {
+    solver: Solver,
+    bins: BinAccumulator,
+    windows: WindowAccumulator,
+    planes: PlaneAccumulator,
+    history: Vec<HistoryRow>,
+    k_sample: u64,
+}
+
+impl Loop {
+    fn snapshot(&self) -> checkpoint::Snapshot {
+        checkpoint::Snapshot {
+            t: self.solver.t,
+            step: self.solver.step,
+            k_sample: self.k_sample,
+            parts: self.solver.parts.clone(),
+            bins: self.bins.clone(),
+            windows: self.windows.clone(),
+            planes: self.planes.clone(),
+            history: self.history.clone(),
+        }
+    }
+}
+
+/// Run the SPH model of `case` (SPEC §3) and return the averaged profiles,
+/// plane flux, history and statistics.
+pub fn run(
+    case: &Case,
+    opts: &RunOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<RunOutput, SphError> {
+    let pool = match opts.threads {
+        Some(n) => Some(Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n.max(1))
+                .build()
+                .map_err(|e| SphError::Options(format!("cannot build thread pool: {e}")))?,
+        )),
+        None => None,
+    };
+    let t_end = if opts.t_end > 0.0 {
+        opts.t_end
+    } else {
+        case.sph.t_end
+    };
+    if opts.resume && opts.checkpoint_dir.is_none() {
+        return Err(SphError::Options(
+            "resume needs a checkpoint directory".into(),
+        ));
+    }
+    let s = &case.sph;
+    let avg_from = s.average_from;
+    let window = if opts.window > 0.0 {
+        opts.window
+    } else {
+        ((s.t_end - avg_from) / 4.0).max(s.sample_every)
+    };
+    let density_limit = if opts.density_limit > 0.0 {
+        opts.density_limit
+    } else {
+        0.05
+    };
+    let mut lp = if opts.resume {
+        let dir = opts.checkpoint_dir.as_ref().unwrap();
+        let snap = checkpoint::read(dir, case)?;
+        let lattice = particles::Lattice::of(case);
+        Loop {
+            solver: Solver::from_parts(case, snap.parts, lattice, snap.t, snap.step),
+            bins: snap.bins,
+            windows: snap.windows,
+            planes: snap.planes,
+            history: snap.history,
+            k_sample: snap.k_sample,
+        }
+    } else {
+        let table = match (&opts.init_profile, case.sph.init) {
+            (Some(t), _) => t.clone(),
+            (None, physics::Init::Column) => {
+                return Err(SphError::Options(
+                    "the case says sph.init = \"column\" but no initial profile was given \
+                     (the CLI computes it with the column model; library callers pass \
+                     RunOptions::init_profile)"
+                        .into(),
+                ))
+            }
+            (None, physics::Init::Rest) => Vec::new(),
+        };
+        let zs: Vec<f64> = table.iter().map(|p| p.0).collect();
+        let us: Vec<f64> = table.iter().map(|p| p.1).collect();
+        let u0 = |z: f64| {
+            if zs.is_empty() {
+                0.0
+            } else {
+                interp(&zs, &us, z)
+            }
+        };
+        let solver = Solver::new(case, &u0);
+        let bins = BinAccumulator::new(case.bed.level, case.flow.depth, s.particle_spacing);
+        let planes = PlaneAccumulator::new(&bins);
+        Loop {
+            solver,
+            bins,
+            windows: WindowAccumulator::new(avg_from, window),
+            planes,
+            history: Vec::new(),
+            k_sample: 0,
+        }
+    };
+    lp.solver.pool = pool;
+    let n_total = lp.solver.parts.len();
+    let n_fluid = lp.solver.n_fluid();
+    let start = Instant::now();
+    let step0 = lp.solver.step;
+    let mut last_report = Instant::now();
+    let ck_every = s.checkpoint_every;
+    let mut k_ck = (lp.solver.t / ck_every).floor() as u64 + 1;
+    let vtk_dir = opts.vtk_dir.clone().or(opts.checkpoint_dir.clone());
+    let mut k_vtk = match opts.vtk_every {
+        Some(e) if e > 0.0 => {
+            if lp.solver.t == 0.0 {
+                0
+            } else {
+                (lp.solver.t / e).floor() as u64 + 1
+            }
+        }
+        _ => u64::MAX,
+    };
+    let mut interrupted = false;
+    let sample_every = s.sample_every;
+    let prm = lp.solver.prm;
+    while lp.solver.t < t_end {
+        if let Some(stop) = &opts.stop {
+            if stop.load(Ordering::Relaxed) {
+                interrupted = true;
+                break;
+            }
+        }
+        {
+            let Loop {
+                solver,
+                bins,
+                windows,
+                planes,
+                history,
+                k_sample,
+            } = &mut lp;
+            let mut take = |sv: &Solver| {
+                if sv.t + 1e-12 >= *k_sample as f64 * sample_every {
+                    let d = sv.diagnostics();
+                    history.push(HistoryRow {
+                        t: sv.t,
+                        q: d.q,
+                        kinetic_energy: d.kinetic_energy,
+                        u_max: d.u_max,
+                        density_spread: d.density_spread,
+                        dt: sv.dt,
+                    });
+                    if sv.t + 1e-12 >= avg_from {
+                        sv.accumulate(bins, windows);
+                        sv.accumulate_planes(planes);
+                    }
+                    while (*k_sample as f64) * sample_every <= sv.t + 1e-12 {
+                        *k_sample += 1;
+                    }
+                }
+            };
+            solver.step(&mut take);
+        }
+        check_blow_up(&lp.solver, density_limit)?;
+        let t = lp.solver.t;
+        if let (Some(dir), Some(e)) = (&vtk_dir, opts.vtk_every) {
+            if e > 0.0 && t >= k_vtk as f64 * e {
+                let path = dir.join(format!("particles_{k_vtk:05}.vtk"));
+                let text = vtk::polydata(&lp.solver.parts, &lp.solver.fields, t);
+                physics::io::atomic_write(&path, text.as_bytes()).map_err(|e| SphError::Io {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+                while k_vtk as f64 * e <= t {
+                    k_vtk += 1;
+                }
+            }
+        }
+        if let Some(dir) = &opts.checkpoint_dir {
+            if t >= k_ck as f64 * ck_every {
+                checkpoint::write(dir, case, &lp.snapshot())?;
+                while k_ck as f64 * ck_every <= t {
+                    k_ck += 1;
+                }
+            }
+        }
+        if last_report.elapsed().as_secs_f64() > 0.2 {
+            last_report = Instant::now();
+            let wall = start.elapsed().as_secs_f64();
+            progress(&Progress {
+                t,
+                t_end,
+                step: lp.solver.step,
+                wall_seconds: wall,
+                particle_steps_per_second: (lp.solver.step - step0) as f64 * n_total as f64
+                    / wall.max(1e-9),
+                q: lp.history.last().map_or(0.0, |h| h.q),
+            });
+        }
+    }
+    if let Some(dir) = &opts.checkpoint_dir {
+        checkpoint::write(dir, case, &lp.snapshot())?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let steps = lp.solver.step - step0;
+    let profile = lp.bins.profile();
+    let plane_flux = lp.planes.result(&profile, prm.rho0);
+    let (tr, q_mean) = trend(&lp.history, avg_from);
+    Ok(RunOutput {
+        windows: lp.windows.profiles(),
+        plane_flux,
+        profile,
+        trend: tr,
+        steady: tr.abs() < case.verify.steadiness,
+        q_mean,
+        stats: RunStats {
+            steps,
+            total_steps: lp.solver.step,
+            wall_seconds: wall,
+            fluid_particles: n_fluid,
+            wall_particles: n_total - n_fluid,
+            particle_steps_per_second: steps as f64 * n_total as f64 / wall.max(1e-9),
+            dt_limit: lp.solver.limit,
+            dt: lp.solver.dt,
+            t: lp.solver.t,
+        },
+        history: lp.history,
+        interrupted,
+    })
+}
+
+/// Blow-up detection: non-finite values, a particle through the bed or far
+/// above the surface, density deviation from hydrostatic beyond `limit`.
+pub fn check_blow_up(s: &Solver, limit: f64) -> Result<(), SphError> {
+    let p = &s.parts;
+    let prm = &s.prm;
+    let hh = prm.depth - prm.bed;
+    let err = |a: usize, what: String, hint: &str| SphError::BlowUp {
+        step: s.step,
+        time: s.t,
+        particle: p.id[a],
+        what,
+        hint: hint.into(),
+    };
+    for a in 0..p.len() {
+        if p.kind[a] != Kind::Fluid {
+            continue;
+        }
+        let vals = [p.x[a], p.z[a], p.u[a], p.w[a], p.rho[a]];
+        if vals.iter().any(|v| !v.is_finite()) {
+            return Err(err(
+                a,
+                format!(
+                    "non-finite state (x, z, u, w, rho) = ({}, {}, {}, {}, {})",
+                    vals[0], vals[1], vals[2], vals[3], vals[4]
+                ),
+                "reduce sph.cfl or check the case parameters",
+            ));
+        }
+        if p.z[a] < prm.bed - 0.5 * prm.dp {
+            return Err(err(
+                a,
+                format!(
+                    "fluid particle at z = {:.5} m went through the bed (z_b = {} m)",
+                    p.z[a], prm.bed
+                ),
+                "keep sph.density_diffusion on (0.1), use wall = \"adami\", reduce sph.cfl",
+            ));
+        }
+        if p.z[a] > prm.depth + hh {
+            return Err(err(
+                a,
+                format!(
+                    "fluid particle at z = {:.5} m, far above the free surface H = {} m",
+                    p.z[a], prm.depth
+                ),
+                "the particle order broke down: try a symmetric pressure gradient \
+                 (sph.pressure_gradient = \"paper\") or particle shifting",
+            ));
+        }
+        let dev = (p.rho[a] - prm.hydrostatic_density(p.z[a])).abs() / prm.rho0;
+        if dev > limit {
+            return Err(err(
+                a,
+                format!(
+                    "density {:.3} kg/m^3 deviates {:.1} % from hydrostatic (limit {:.1} %)",
+                    p.rho[a],
+                    100.0 * dev,
+                    100.0 * limit
+                ),
+                "pressure noise grew without bound: keep sph.density_diffusion = 0.1, \
+                 reduce sph.cfl or raise sph.sound_speed",
+            ));
+        }
+    }
+    Ok(())
 }

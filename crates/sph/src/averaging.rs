@@ -1,0 +1,468 @@
+//! Time averaging in horizontal bins (SPEC §3, issue 4 §5) and the
+//! plane-flux accumulators (issue 4 §6).
+//!
+//! ```text
+//! bins k = 0..n_b of width d_p from z_b (the last one ends at H); every
+//! sample adds each fluid particle to the bin of its z:
+//!   ⟨φ⟩_k = Σ φ_a / N_k                                     (V.1)
+//!   τ_Re,k = −⟨ρ⟩_k (⟨uw⟩_k − ⟨u⟩_k ⟨w⟩_k)                   (V.2)
+//!   τ_visc,k = ⟨ρ ν0 ∂u/∂z⟩_k,  τ_model,k = ⟨ρ τ_xz/ρ⟩_k     (V.3)
+//!   τ_total = τ_model + τ_visc + τ_Re                        (V.4)
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// Fields of one particle sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Sample {
+    /// u (m/s).
+    pub u: f64,
+    /// w (m/s).
+    pub w: f64,
+    /// ρ (kg/m³).
+    pub rho: f64,
+    /// P (Pa).
+    pub p: f64,
+    /// Modelled τ_xz (Pa).
+    pub tau_model: f64,
+    /// ρ ν0 ∂u/∂z (Pa).
+    pub tau_visc: f64,
+    /// Drag acceleration (m/s²).
+    pub drag: f64,
+}
+
+const NF: usize = 10; // n, u, w, uu, ww, uw, rho, p, model, visc, (drag separately)
+
+/// Running sums per bin.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BinAccumulator {
+    /// z_b (m).
+    pub z0: f64,
+    /// Bin width (m).
+    pub width: f64,
+    /// H (m).
+    pub top: f64,
+    /// Per bin: [n, Σu, Σw, Σuu, Σww, Σuw, Σρ, ΣP, Στ_model, Στ_visc, Σdrag].
+    pub sums: Vec<[f64; NF + 1]>,
+    /// Time samples taken.
+    pub time_samples: u64,
+}
+
+impl BinAccumulator {
+    /// Bins of `width` from `z0` to `top` (the last one may be narrower).
+    pub fn new(z0: f64, top: f64, width: f64) -> BinAccumulator {
+        let n = (((top - z0) / width) - 1e-9).ceil().max(1.0) as usize;
+        BinAccumulator {
+            z0,
+            width,
+            top,
+            sums: vec![[0.0; NF + 1]; n],
+            time_samples: 0,
+        }
+    }
+
+    /// Number of bins.
+    pub fn len(&self) -> usize {
+        self.sums.len()
+    }
+
+    /// No bins?
+    pub fn is_empty(&self) -> bool {
+        self.sums.is_empty()
+    }
+
+    /// Bin index of height z (clamped).
+    pub fn bin(&self, z: f64) -> usize {
+        (((z - self.z0) / self.width).floor().max(0.0) as usize).min(self.sums.len() - 1)
+    }
+
+    /// Bin centre (m).
+    pub fn centre(&self, k: usize) -> f64 {
+        let lo = self.z0 + k as f64 * self.width;
+        let hi = (lo + self.width).min(self.top);
+        0.5 * (lo + hi)
+    }
+
+    /// Add one particle sample at height z.
+    pub fn add(&mut self, z: f64, s: &Sample) {
+        let k = self.bin(z);
+        let b = &mut self.sums[k];
+        b[0] += 1.0;
+        b[1] += s.u;
+        b[2] += s.w;
+        b[3] += s.u * s.u;
+        b[4] += s.w * s.w;
+        b[5] += s.u * s.w;
+        b[6] += s.rho;
+        b[7] += s.p;
+        b[8] += s.tau_model;
+        b[9] += s.tau_visc;
+        b[10] += s.drag;
+    }
+
+    /// The averaged profile (V.1–V.4). Empty bins give NaN.
+    pub fn profile(&self) -> BinProfile {
+        let n = self.sums.len();
+        let mut p = BinProfile {
+            z: (0..n).map(|k| self.centre(k)).collect(),
+            ..BinProfile::default()
+        };
+        for b in &self.sums {
+            let c = b[0];
+            let m = |i: usize| if c > 0.0 { b[i] / c } else { f64::NAN };
+            let (u, w, rho) = (m(1), m(2), m(6));
+            let re = -rho * (m(5) - u * w);
+            p.u.push(u);
+            p.w.push(w);
+            p.rho.push(rho);
+            p.p.push(m(7));
+            p.tau_model.push(m(8));
+            p.tau_visc.push(m(9));
+            p.tau_reynolds.push(re);
+            p.tau_total.push(m(8) + m(9) + re);
+            p.drag.push(m(10));
+            p.u_rms.push((m(3) - u * u).max(0.0).sqrt());
+            p.w_rms.push((m(4) - w * w).max(0.0).sqrt());
+            p.samples.push(c as u64);
+        }
+        p.time_samples = self.time_samples;
+        p
+    }
+}
+
+/// Time-averaged profile in horizontal bins.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BinProfile {
+    /// Bin centre z (m).
+    pub z: Vec<f64>,
+    /// ⟨u⟩ (m/s).
+    pub u: Vec<f64>,
+    /// ⟨w⟩ (m/s).
+    pub w: Vec<f64>,
+    /// ⟨ρ⟩ (kg/m³).
+    pub rho: Vec<f64>,
+    /// ⟨P⟩ (Pa).
+    pub p: Vec<f64>,
+    /// Modelled turbulent stress ⟨τ_xz⟩ (Pa).
+    pub tau_model: Vec<f64>,
+    /// Viscous stress ⟨ρ ν0 ∂u/∂z⟩ (Pa).
+    pub tau_visc: Vec<f64>,
+    /// Resolved Reynolds stress −ρ⟨u′w′⟩ (Pa).
+    pub tau_reynolds: Vec<f64>,
+    /// τ_model + τ_visc + τ_Re (Pa).
+    pub tau_total: Vec<f64>,
+    /// Drag acceleration ⟨τ_d/ρ⟩ (m/s²).
+    pub drag: Vec<f64>,
+    /// rms of u′ (m/s).
+    pub u_rms: Vec<f64>,
+    /// rms of w′ (m/s).
+    pub w_rms: Vec<f64>,
+    /// Particle samples per bin (-).
+    pub samples: Vec<u64>,
+    /// Time samples (-).
+    pub time_samples: u64,
+}
+
+fn csv_num(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.9e}")
+    } else {
+        "nan".into()
+    }
+}
+
+impl BinProfile {
+    /// CSV with a header row naming each column and its unit.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(
+            "z_m,u_m_s,w_m_s,rho_kg_m3,p_pa,tau_model_pa,tau_visc_pa,tau_reynolds_pa,\
+             tau_total_pa,drag_m_s2,u_rms_m_s,w_rms_m_s,samples\n",
+        );
+        for k in 0..self.z.len() {
+            let row = [
+                self.z[k],
+                self.u[k],
+                self.w[k],
+                self.rho[k],
+                self.p[k],
+                self.tau_model[k],
+                self.tau_visc[k],
+                self.tau_reynolds[k],
+                self.tau_total[k],
+                self.drag[k],
+                self.u_rms[k],
+                self.w_rms[k],
+            ];
+            let cols: Vec<String> = row.iter().map(|v| csv_num(*v)).collect();
+            s.push_str(&format!("{},{}\n", cols.join(","), self.samples[k]));
+        }
+        s
+    }
+
+    /// Linear interpolation of ⟨u⟩ at z (clamped to the end bins).
+    pub fn u_at(&self, z: f64) -> f64 {
+        interp(&self.z, &self.u, z)
+    }
+}
+
+/// Piecewise-linear interpolation in a sorted table (clamped).
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if xs.is_empty() {
+        return 0.0;
+    }
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[xs.len() - 1] {
+        return ys[ys.len() - 1];
+    }
+    let i = xs.partition_point(|&v| v <= x).max(1) - 1;
+    let t = (x - xs[i]) / (xs[i + 1] - xs[i]);
+    ys[i] + t * (ys[i + 1] - ys[i])
+}
+
+/// Running mean of u per bin in consecutive time windows (drift check).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowAccumulator {
+    /// Window length (s).
+    pub length: f64,
+    /// Start of the first window (s).
+    pub start: f64,
+    /// Per window: (Σu per bin, n per bin).
+    pub windows: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+/// Mean velocity per bin over one time window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowProfile {
+    /// Window start (s).
+    pub t0: f64,
+    /// Window end (s).
+    pub t1: f64,
+    /// ⟨u⟩ per bin (m/s).
+    pub u: Vec<f64>,
+    /// Depth-mean of ⟨u⟩ over bins (m/s).
+    pub u_mean: f64,
+}
+
+impl WindowAccumulator {
+    /// Windows of `length` (s) starting at `start` (s).
+    pub fn new(start: f64, length: f64) -> WindowAccumulator {
+        WindowAccumulator {
+            length,
+            start,
+            windows: Vec::new(),
+        }
+    }
+
+    /// Add a particle sample taken at time t in bin k of n.
+    pub fn add(&mut self, t: f64, k: usize, n: usize, u: f64) {
+        let iw = ((t - self.start) / self.length).floor().max(0.0) as usize;
+        while self.windows.len() <= iw {
+            self.windows.push((vec![0.0; n], vec![0.0; n]));
+        }
+        self.windows[iw].0[k] += u;
+        self.windows[iw].1[k] += 1.0;
+    }
+
+    /// The window profiles.
+    pub fn profiles(&self) -> Vec<WindowProfile> {
+        self.windows
+            .iter()
+            .enumerate()
+            .map(|(i, (s, n))| {
+                let u: Vec<f64> = s
+                    .iter()
+                    .zip(n)
+                    .map(|(s, n)| if *n > 0.0 { s / n } else { f64::NAN })
+                    .collect();
+                let fin: Vec<f64> = u.iter().copied().filter(|v| v.is_finite()).collect();
+                WindowProfile {
+                    t0: self.start + i as f64 * self.length,
+                    t1: self.start + (i + 1) as f64 * self.length,
+                    u_mean: fin.iter().sum::<f64>() / fin.len().max(1) as f64,
+                    u,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Running sums of the plane-flux stress by kind.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlaneAccumulator {
+    /// Plane heights (m): bin edges from z_b below H.
+    pub z: Vec<f64>,
+    /// Per plane: Σ over samples of [pressure, laminar, turbulent] stress (Pa).
+    pub sums: Vec<[f64; 3]>,
+    /// Samples taken.
+    pub samples: u64,
+}
+
+impl PlaneAccumulator {
+    /// Planes at the bin edges of `bins`, z_b ≤ z < H.
+    pub fn new(bins: &BinAccumulator) -> PlaneAccumulator {
+        let z: Vec<f64> = (0..bins.len())
+            .map(|k| bins.z0 + k as f64 * bins.width)
+            .collect();
+        PlaneAccumulator {
+            sums: vec![[0.0; 3]; z.len()],
+            z,
+            samples: 0,
+        }
+    }
+
+    /// The averaged plane flux, with the resolved Reynolds stress and the
+    /// mean shear from the bin profile.
+    pub fn result(&self, prof: &BinProfile, rho0: f64) -> PlaneFlux {
+        let n = self.z.len();
+        let s = self.samples.max(1) as f64;
+        let mut out = PlaneFlux {
+            z: self.z.clone(),
+            ..PlaneFlux::default()
+        };
+        for k in 0..n {
+            let [p, l, t] = self.sums[k].map(|v| v / s);
+            // plane k is the lower edge of bin k: between bins k-1 and k
+            let (re, dudz) = if k == 0 || k >= prof.z.len() {
+                (0.0, f64::NAN)
+            } else {
+                let a = prof.tau_reynolds[k - 1];
+                let b = prof.tau_reynolds[k];
+                (
+                    0.5 * (a + b),
+                    (prof.u[k] - prof.u[k - 1]) / (prof.z[k] - prof.z[k - 1]),
+                )
+            };
+            let re = if re.is_finite() { re } else { 0.0 };
+            out.pressure.push(p);
+            out.laminar.push(l);
+            out.turbulent.push(t);
+            out.reynolds.push(re);
+            out.total.push(p + l + t + re);
+            out.dudz.push(dudz);
+            out.nu_numerical.push(p / (rho0 * dudz));
+        }
+        out
+    }
+}
+
+/// Time-averaged x-momentum flux through horizontal planes, by kind:
+/// stress exerted on the fluid above a plane by the fluid (and wall) below,
+/// sign such that steady flow gives +ρ g S0 (H − z).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct PlaneFlux {
+    /// Plane height (m).
+    pub z: Vec<f64>,
+    /// Pressure pair forces (Pa) — numerical, not physical.
+    pub pressure: Vec<f64>,
+    /// Lo–Shao laminar viscosity pairs (Pa).
+    pub laminar: Vec<f64>,
+    /// Modelled turbulent stress pairs (Pa).
+    pub turbulent: Vec<f64>,
+    /// Resolved −ρ⟨u′w′⟩ (Pa), interpolated from the bins.
+    pub reynolds: Vec<f64>,
+    /// Sum (Pa).
+    pub total: Vec<f64>,
+    /// ∂⟨u⟩/∂z from the bin means (1/s).
+    pub dudz: Vec<f64>,
+    /// Effective numerical viscosity pressure / (ρ0 ∂⟨u⟩/∂z) (m²/s).
+    pub nu_numerical: Vec<f64>,
+}
+
+impl PlaneFlux {
+    /// CSV with a header row naming each column and its unit.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(
+            "z_m,pressure_pa,laminar_pa,turbulent_pa,reynolds_pa,total_pa,dudz_1_s,nu_numerical_m2_s\n",
+        );
+        for k in 0..self.z.len() {
+            let row = [
+                self.z[k],
+                self.pressure[k],
+                self.laminar[k],
+                self.turbulent[k],
+                self.reynolds[k],
+                self.total[k],
+                self.dudz[k],
+                self.nu_numerical[k],
+            ];
+            let cols: Vec<String> = row.iter().map(|v| csv_num(*v)).collect();
+            s.push_str(&cols.join(","));
+            s.push('\n');
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr_like::normal;
+
+    mod rand_distr_like {
+        use rand::Rng;
+        /// Box–Muller standard normal.
+        pub fn normal<R: Rng>(r: &mut R) -> f64 {
+            let u1: f64 = r.gen_range(1e-12..1.0);
+            let u2: f64 = r.gen();
+            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        }
+    }
+
+    /// Synthetic field: u = U(z) + a ξ1, w = c ξ1 + d ξ2 with known
+    /// mean U(z) and covariance ⟨u′w′⟩ = a c.
+    #[test]
+    fn synthetic_mean_and_covariance() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(42);
+        let mut acc = BinAccumulator::new(-0.008, 0.05, 0.004);
+        assert_eq!(acc.len(), 15);
+        let (a, c, d) = (0.05, 0.02, 0.03);
+        for _ in 0..200_000 {
+            let z: f64 = -0.008 + 0.058 * rand::Rng::gen::<f64>(&mut rng);
+            let (x1, x2) = (normal(&mut rng), normal(&mut rng));
+            let mean_u = 10.0 * (z + 0.008);
+            let s = Sample {
+                u: mean_u + a * x1,
+                w: c * x1 + d * x2,
+                rho: 1000.0,
+                p: 3.0,
+                tau_model: 0.5,
+                tau_visc: 0.25,
+                drag: -1.0,
+            };
+            acc.add(z, &s);
+        }
+        let p = acc.profile();
+        for k in 0..p.z.len() {
+            let n = p.samples[k] as f64;
+            // bin mean of a linear U(z) = U at the centre of mass of the bin
+            assert!((p.u[k] - 10.0 * (p.z[k] + 0.008)).abs() < 5.0 * a / n.sqrt() + 1e-3);
+            assert!(p.w[k].abs() < 5.0 * (c * c + d * d).sqrt() / n.sqrt());
+            let re = -1000.0 * a * c;
+            assert!(
+                (p.tau_reynolds[k] - re).abs() < 0.1 * re.abs(),
+                "bin {k}: {} vs {re}",
+                p.tau_reynolds[k]
+            );
+            assert!((p.tau_total[k] - (0.75 + p.tau_reynolds[k])).abs() < 1e-9);
+            assert!((p.drag[k] + 1.0).abs() < 1e-12);
+        }
+        // the narrower top bin is centred on its own extent
+        assert!((p.z[14] - 0.049).abs() < 1e-12);
+    }
+
+    #[test]
+    fn windows_show_drift() {
+        let mut w = WindowAccumulator::new(1.0, 0.5);
+        w.add(1.1, 0, 2, 1.0);
+        w.add(1.7, 0, 2, 3.0);
+        w.add(1.8, 1, 2, 5.0);
+        let p = w.profiles();
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[0].u[0], 1.0);
+        assert!(p[0].u[1].is_nan());
+        assert_eq!(p[1].u, vec![3.0, 5.0]);
+    }
+}

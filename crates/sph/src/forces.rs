@@ -1,0 +1,445 @@
+//! The force evaluation: one wall pass and two parallel gather passes over
+//! the cell-sorted particles, generic over the kernel.
+//!
+//! ```text
+//! pass W (walls, Adami et al. 2012; fluid neighbours f only):
+//!   P_w  = Σ_f (P_f + ρ_f g (z_f − z_w)) W_wf / Σ_f W_wf         (vertical gravity only)   (W.1)
+//!   ũ_w  = Σ_f u_f W_wf / Σ_f W_wf,   u_w = 2·0 − ũ_w  (no slip, viscous/stress/gradient)  (W.2)
+//!   ρ_w  = ρ0 + P_w / c0²
+//! pass A (every fluid particle a; DBC walls for their density):
+//!   Dρ_a/Dt = ρ_a Σ_b V_b (u_a − u_b)·∇_a W_ab                          paper eq 8 (A.1)
+//!           + 2 δ h c0 Σ_{b fluid} V_b [(ρ_a − ρ_b) + ρ0 g z_ab / c0²] F_ab       δ-SPH (A.2)
+//!   ∇u_a    = Σ_b V_b (u_b − u_a) ⊗ ∇_a W_ab     (u_b mirrored for walls)            (A.3)
+//!   ∇ρ_a    = Σ_b V_b (ρ_b − ρ_a) ∇_a W_ab,   ∇C_a = Σ_b V_b ∇_a W_ab  (shifting)   (A.4)
+//!   τ_a/ρ_a = Closure::stress_per_density(z_a, ∇u_a)                                  (A.5)
+//! pass B (every fluid particle a):
+//!   Du_a/Dt = Σ_b f_ab + g + τ_d,a/ρ_a                                  paper eq 9 (B.1)
+//!   f_ab    = −m_b Π_ab ∇_a W_ab                                       pressure      (B.2)
+//!           + m_b 4 ν0 (r_ab·∇_a W_ab) u_ab / ((ρ_a + ρ_b)(r_ab² + η²))   Lo–Shao   (B.3)
+//!           + m_b (τ_a/ρ_a² + τ_b/ρ_b²)·∇_a W_ab                      closure       (B.4)
+//!   Π_ab = P_a/ρ_a² + P_b/ρ_b²            (paper)
+//!        = (P_b − P_a)/(ρ_a ρ_b)          (difference)
+//!        = P̃_a/ρ_a² + P̃_b/ρ_b²,  P̃ = P − ρ0 g (H − z), vertical g → g (ρ0/ρ − 1)  (hydrostatic-split)
+//! ```
+//! with V_b = m_b/ρ_b, r_ab = r_a − r_b, ∇_a W_ab = r_ab F_ab, η = 0.1 h.
+//! The same [`pair_force`] is used by the plane-flux diagnostic.
+
+use physics::{Closure, Drag, PressureGradient, WallKind};
+use rayon::prelude::*;
+
+use crate::kernel::Kernel;
+use crate::neighbours::Grid;
+use crate::particles::{Kind, Particles};
+
+/// Physical and numerical parameters resolved from the case.
+#[derive(Debug, Clone, Copy)]
+pub struct Params {
+    /// d_p (m).
+    pub dp: f64,
+    /// h (m).
+    pub h: f64,
+    /// c0 (m/s).
+    pub c0: f64,
+    /// ρ0 (kg/m³).
+    pub rho0: f64,
+    /// g (m/s²).
+    pub g: f64,
+    /// S0 (-).
+    pub slope: f64,
+    /// H (m): free surface.
+    pub depth: f64,
+    /// z_b (m): bed.
+    pub bed: f64,
+    /// ν0 (m²/s).
+    pub nu0: f64,
+    /// η² = (0.1 h)² (m²).
+    pub eta2: f64,
+    /// δ of δ-SPH (-).
+    pub delta: f64,
+    /// Shifting coefficient A (-).
+    pub shifting: f64,
+    /// Courant number (-).
+    pub cfl: f64,
+    /// L (m).
+    pub length: f64,
+    /// Pressure-gradient scheme.
+    pub pg: PressureGradient,
+    /// Wall treatment.
+    pub wall: WallKind,
+    /// Turbulence closure.
+    pub closure: Closure,
+    /// Bed drag.
+    pub drag: Drag,
+}
+
+impl Params {
+    /// Resolve from a case.
+    pub fn of(case: &physics::Case) -> Params {
+        let h = case.smoothing_length();
+        Params {
+            dp: case.sph.particle_spacing,
+            h,
+            c0: case.sph.sound_speed,
+            rho0: case.flow.density,
+            g: case.flow.gravity,
+            slope: case.flow.slope,
+            depth: case.flow.depth,
+            bed: case.bed.level,
+            nu0: case.flow.viscosity,
+            eta2: 0.01 * h * h,
+            delta: case.sph.density_diffusion,
+            shifting: case.sph.shifting,
+            cfl: case.sph.cfl,
+            length: case.sph.length,
+            pg: case.sph.pressure_gradient,
+            wall: case.sph.wall,
+            closure: case.closure(),
+            drag: case.drag(),
+        }
+    }
+
+    /// Equation of state P = c0² (ρ − ρ0) (Pa), paper eq 10.
+    #[inline(always)]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        self.c0 * self.c0 * (rho - self.rho0)
+    }
+
+    /// Hydrostatic density ρ0 + ρ0 g (H − z)/c0² (kg/m³).
+    #[inline(always)]
+    pub fn hydrostatic_density(&self, z: f64) -> f64 {
+        self.rho0 + self.rho0 * self.g * (self.depth - z) / (self.c0 * self.c0)
+    }
+}
+
+/// What a particle shows its neighbours (recomputed every evaluation).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct View {
+    /// P (Pa): EOS for fluid (and DBC walls), extrapolated for Adami walls.
+    pub p: f64,
+    /// Pressure used in Π_ab (Pa): P, or P − ρ0 g (H − z) for hydrostatic-split.
+    pub pk: f64,
+    /// ρ (kg/m³) seen by neighbours.
+    pub rho: f64,
+    /// Velocity used in viscous, stress and gradient terms (m/s): own for
+    /// fluid, mirrored (Adami) or zero (DBC) for walls.
+    pub u: f64,
+    /// As `u`, vertical (m/s).
+    pub w: f64,
+}
+
+/// Results of pass A.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PassA {
+    /// Dρ/Dt (kg/m³/s).
+    pub drho: f64,
+    /// [∂u/∂x, ∂u/∂z, ∂w/∂x, ∂w/∂z] (1/s).
+    pub grad: [f64; 4],
+    /// ∇ρ (kg/m⁴).
+    pub grad_rho: [f64; 2],
+    /// ∇C (1/m), the concentration gradient of Fickian shifting.
+    pub grad_c: [f64; 2],
+}
+
+/// Acceleration of particle a due to particle b, by kind (m/s²).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairForce {
+    /// Pressure term (B.2).
+    pub pressure: [f64; 2],
+    /// Lo–Shao laminar viscosity (B.3).
+    pub laminar: [f64; 2],
+    /// Modelled turbulent stress (B.4).
+    pub turbulent: [f64; 2],
+}
+
+/// Per-evaluation scratch (all indexed like the particles).
+#[derive(Debug, Clone, Default)]
+pub struct Fields {
+    pub view: Vec<View>,
+    pub a: Vec<PassA>,
+    /// τ/ρ = [τ_xx, τ_xz, τ_zz]/ρ (m²/s²).
+    pub stress: Vec<[f64; 3]>,
+    /// Du/Dt (m/s²), fluid only.
+    pub acc: Vec<[f64; 2]>,
+}
+
+const MIN_LEN: usize = 64;
+
+/// Pass W: the neighbour view of every particle, with the Adami wall
+/// extrapolation (W.1–W.2).
+pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, out: &mut Vec<View>) {
+    let split = prm.pg == PressureGradient::HydrostaticSplit;
+    out.resize(pt.len(), View::default());
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .for_each(|(a, v)| {
+            let (p, rho, u, w) = match (pt.kind[a], prm.wall) {
+                (Kind::Fluid, _) => (prm.pressure(pt.rho[a]), pt.rho[a], pt.u[a], pt.w[a]),
+                (Kind::Wall, WallKind::Dbc) => (prm.pressure(pt.rho[a]), pt.rho[a], 0.0, 0.0),
+                (Kind::Wall, WallKind::Adami) => {
+                    let (mut sw, mut sp, mut su, mut sv) = (0.0, 0.0, 0.0, 0.0);
+                    let za = pt.z[a];
+                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, _, _, r| {
+                        if pt.kind[b] == Kind::Fluid {
+                            let wk = k.w(r);
+                            sw += wk;
+                            sp +=
+                                (prm.pressure(pt.rho[b]) + pt.rho[b] * prm.g * (pt.z[b] - za)) * wk;
+                            su += pt.u[b] * wk;
+                            sv += pt.w[b] * wk;
+                        }
+                    });
+                    if sw > 0.0 {
+                        let pw = sp / sw;
+                        (pw, prm.rho0 + pw / (prm.c0 * prm.c0), -su / sw, -sv / sw)
+                    } else {
+                        (0.0, prm.rho0, 0.0, 0.0)
+                    }
+                }
+            };
+            let pk = if split {
+                p - prm.rho0 * prm.g * (prm.depth - pt.z[a])
+            } else {
+                p
+            };
+            *v = View { p, pk, rho, u, w };
+        });
+}
+
+/// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
+/// concentration gradients (A.3–A.4), and the closure stress (A.5).
+pub fn pass_a<K: Kernel>(
+    k: K,
+    prm: &Params,
+    grid: &Grid,
+    pt: &Particles,
+    view: &[View],
+    out: &mut Vec<PassA>,
+    stress: &mut Vec<[f64; 3]>,
+) {
+    let dcoef = 2.0 * prm.delta * prm.h * prm.c0;
+    let hydro = prm.rho0 * prm.g / (prm.c0 * prm.c0);
+    let dbc = prm.wall == WallKind::Dbc;
+    out.resize(pt.len(), PassA::default());
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .for_each(|(a, o)| {
+            let mut r = PassA::default();
+            match pt.kind[a] {
+                Kind::Fluid => {
+                    let (ua, wa, rhoa) = (pt.u[a], pt.w[a], pt.rho[a]);
+                    let mut div = 0.0;
+                    let mut diff = 0.0;
+                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, rr| {
+                        let f = k.f(rr);
+                        let vb = view[b];
+                        let vol = pt.mass[b] / vb.rho;
+                        let (gx, gz) = (dx * f * vol, dz * f * vol);
+                        // continuity: the wall's own (zero) velocity
+                        let (ub, wb) = if pt.kind[b] == Kind::Fluid {
+                            diff += vol * ((rhoa - vb.rho) + hydro * dz) * f;
+                            (vb.u, vb.w)
+                        } else {
+                            (0.0, 0.0)
+                        };
+                        div += (ua - ub) * gx + (wa - wb) * gz;
+                        let (du, dw) = (vb.u - ua, vb.w - wa);
+                        r.grad[0] += du * gx;
+                        r.grad[1] += du * gz;
+                        r.grad[2] += dw * gx;
+                        r.grad[3] += dw * gz;
+                        let drh = vb.rho - rhoa;
+                        r.grad_rho[0] += drh * gx;
+                        r.grad_rho[1] += drh * gz;
+                        r.grad_c[0] += gx;
+                        r.grad_c[1] += gz;
+                    });
+                    r.drho = rhoa * div + dcoef * diff;
+                }
+                Kind::Wall if dbc => {
+                    let rhoa = pt.rho[a];
+                    let mut div = 0.0;
+                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, rr| {
+                        if pt.kind[b] == Kind::Fluid {
+                            let f = k.f(rr);
+                            let vol = pt.mass[b] / view[b].rho;
+                            div -= (pt.u[b] * dx + pt.w[b] * dz) * f * vol;
+                        }
+                    });
+                    r.drho = rhoa * div;
+                }
+                Kind::Wall => {}
+            }
+            *o = r;
+        });
+    stress.resize(pt.len(), [0.0; 3]);
+    let closure = prm.closure;
+    if matches!(closure, Closure::Laminar) {
+        stress.iter_mut().for_each(|s| *s = [0.0; 3]);
+        return;
+    }
+    stress
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(4 * MIN_LEN)
+        .for_each(|(a, s)| {
+            *s = if pt.kind[a] == Kind::Fluid {
+                closure.stress_per_density(pt.z[a], out[a].grad)
+            } else {
+                [0.0; 3]
+            };
+        });
+}
+
+/// Pair force on fluid particle a from neighbour b (B.2–B.4), `dx, dz` =
+/// r_a − r_b, `r` = |r_ab|. Shared by the force loop and the plane flux.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn pair_force<K: Kernel>(
+    k: &K,
+    prm: &Params,
+    pt: &Particles,
+    view: &[View],
+    stress: &[[f64; 3]],
+    a: usize,
+    b: usize,
+    dx: f64,
+    dz: f64,
+    r: f64,
+) -> PairForce {
+    let f = k.f(r);
+    let va = view[a];
+    let vb = view[b];
+    let mb = pt.mass[b];
+    let (rhoa, rhob) = (va.rho, vb.rho);
+    let pi = match prm.pg {
+        PressureGradient::Paper | PressureGradient::HydrostaticSplit => {
+            va.pk / (rhoa * rhoa) + vb.pk / (rhob * rhob)
+        }
+        PressureGradient::Difference => (vb.pk - va.pk) / (rhoa * rhob),
+    };
+    let cp = -mb * pi * f;
+    let visc = mb * 4.0 * prm.nu0 * r * r * f / ((rhoa + rhob) * (r * r + prm.eta2));
+    let (sa, sb) = (stress[a], stress[b]);
+    let t = |i: usize| sa[i] / rhoa + sb[i] / rhob;
+    let mf = mb * f;
+    PairForce {
+        pressure: [cp * dx, cp * dz],
+        laminar: [visc * (va.u - vb.u), visc * (va.w - vb.w)],
+        turbulent: [mf * (t(0) * dx + t(1) * dz), mf * (t(1) * dx + t(2) * dz)],
+    }
+}
+
+/// Pass B: the momentum equation (B.1) for every fluid particle.
+pub fn pass_b<K: Kernel>(
+    k: K,
+    prm: &Params,
+    grid: &Grid,
+    pt: &Particles,
+    view: &[View],
+    stress: &[[f64; 3]],
+    out: &mut Vec<[f64; 2]>,
+) {
+    let split = prm.pg == PressureGradient::HydrostaticSplit;
+    let turbulent = !matches!(prm.closure, Closure::Laminar);
+    out.resize(pt.len(), [0.0; 2]);
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .for_each(|(a, o)| {
+            if pt.kind[a] != Kind::Fluid {
+                *o = [0.0; 2];
+                return;
+            }
+            let (mut ax, mut az) = (0.0, 0.0);
+            grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
+                let pf = pair_force(&k, prm, pt, view, stress, a, b, dx, dz, r);
+                ax += pf.pressure[0] + pf.laminar[0];
+                az += pf.pressure[1] + pf.laminar[1];
+                if turbulent {
+                    ax += pf.turbulent[0];
+                    az += pf.turbulent[1];
+                }
+            });
+            let gz = if split {
+                prm.g * (prm.rho0 / pt.rho[a] - 1.0)
+            } else {
+                -prm.g
+            };
+            ax += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
+            az += gz;
+            *o = [ax, az];
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::WendlandC2;
+    use rand::{Rng, SeedableRng};
+
+    /// On a perturbed particle set the difference form gives zero force for
+    /// a uniform pressure, the hydrostatic split zero net force for a
+    /// hydrostatic one, while the paper form does not.
+    #[test]
+    fn pressure_schemes_blind_to_background() {
+        let case = physics::Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004", "flow.slope=1e-9"])
+            .unwrap();
+        let (mut pt, _) = crate::particles::Particles::lattice(&case, &|_| 0.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for i in 0..pt.len() {
+            if pt.kind[i] == Kind::Fluid {
+                pt.x[i] = (pt.x[i] + rng.gen_range(-0.0005..0.0005)).rem_euclid(0.2);
+                pt.z[i] += rng.gen_range(-0.0005..0.0005);
+            }
+        }
+        let prm0 = Params::of(&case);
+        let k = WendlandC2::new(prm0.h);
+        let mut grid = Grid::new(prm0.length, -0.03, 0.11, k.support());
+        grid.build(&pt.x, &pt.z);
+        let max_mid = |pg: PressureGradient, uniform: bool| {
+            let prm = Params { pg, ..prm0 };
+            let view: Vec<View> = (0..pt.len())
+                .map(|a| {
+                    let p = if uniform {
+                        500.0
+                    } else {
+                        prm.rho0 * prm.g * (prm.depth - pt.z[a])
+                    };
+                    let pk = if pg == PressureGradient::HydrostaticSplit {
+                        p - prm.rho0 * prm.g * (prm.depth - pt.z[a])
+                    } else {
+                        p
+                    };
+                    View {
+                        p,
+                        pk,
+                        rho: prm.rho0,
+                        u: 0.0,
+                        w: 0.0,
+                    }
+                })
+                .collect();
+            let stress = vec![[0.0; 3]; pt.len()];
+            let mut m: f64 = 0.0;
+            for a in 0..pt.len() {
+                if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 || pt.z[a] < 0.0 {
+                    continue;
+                }
+                let (mut fx, mut fz) = (0.0, 0.0);
+                grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
+                    let pf = pair_force(&k, &prm, &pt, &view, &stress, a, b, dx, dz, r);
+                    fx += pf.pressure[0];
+                    fz += pf.pressure[1];
+                });
+                m = m.max(fx.abs()).max(fz.abs());
+            }
+            m
+        };
+        assert!(max_mid(PressureGradient::Difference, true) < 1e-9);
+        assert!(max_mid(PressureGradient::HydrostaticSplit, false) < 1e-9);
+        assert!(max_mid(PressureGradient::Paper, true) > 1e-2);
+    }
+}

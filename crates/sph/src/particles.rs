@@ -1,0 +1,218 @@
+//! Structure-of-arrays particle storage and the initial lattice.
+//!
+//! Entry points: [`Particles::lattice`] builds the initial state (SPEC §3),
+//! [`Particles::permute`] reorders every array at once (cell sort).
+
+use physics::Case;
+use serde::{Deserialize, Serialize};
+
+/// Particle kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum Kind {
+    /// Moving fluid particle.
+    Fluid = 0,
+    /// Fixed bed (wall) particle.
+    Wall = 1,
+}
+
+/// All particles, structure of arrays. Index order changes every step (cell
+/// sort); `id` is permanent (fluid first, then wall, in lattice order).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Particles {
+    /// x (m), periodic in [0, L).
+    pub x: Vec<f64>,
+    /// z (m).
+    pub z: Vec<f64>,
+    /// u (m/s): streamwise velocity.
+    pub u: Vec<f64>,
+    /// w (m/s): vertical velocity.
+    pub w: Vec<f64>,
+    /// ρ (kg/m³): density (walls: evolved for DBC, extrapolated for Adami).
+    pub rho: Vec<f64>,
+    /// m (kg/m, per unit width).
+    pub mass: Vec<f64>,
+    /// Fluid or wall.
+    pub kind: Vec<Kind>,
+    /// Permanent id.
+    pub id: Vec<u32>,
+}
+
+/// Geometry of the initial lattice.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Lattice {
+    /// d_p (m): horizontal spacing (and wall spacing).
+    pub dx: f64,
+    /// (m): vertical fluid spacing, (H − z_b)/n_z.
+    pub dz: f64,
+    /// Fluid columns (L/d_p).
+    pub nx: usize,
+    /// Fluid rows.
+    pub nz: usize,
+    /// Wall layers below z_b.
+    pub wall_layers: usize,
+}
+
+impl Lattice {
+    /// Lattice of a case: fluid rows adjusted so the column fills exactly z_b..H.
+    pub fn of(case: &Case) -> Lattice {
+        let dp = case.sph.particle_spacing;
+        let hh = case.column_height();
+        let nz = ((hh / dp).round() as usize).max(1);
+        Lattice {
+            dx: dp,
+            dz: hh / nz as f64,
+            nx: (case.sph.length / dp).round() as usize,
+            nz,
+            wall_layers: case.wall_layers(),
+        }
+    }
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// No particles?
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Initial state (SPEC §3): fluid on the lattice from z_b to H at
+    /// hydrostatic density ρ = ρ0 + ρ0 g (H − z)/c0² (the EOS inverted),
+    /// velocity `u0(z)`, mass ρ0 d_p d_z; `wall_layers` rows of wall particles
+    /// at z_b − (k + ½) d_p, mass ρ0 d_p², hydrostatic density (used by DBC).
+    pub fn lattice(case: &Case, u0: &dyn Fn(f64) -> f64) -> (Particles, Lattice) {
+        let lat = Lattice::of(case);
+        let rho0 = case.flow.density;
+        let g = case.flow.gravity;
+        let c2 = case.sph.sound_speed * case.sph.sound_speed;
+        let hsurf = case.flow.depth;
+        let zb = case.bed.level;
+        let nf = lat.nx * lat.nz;
+        let nw = lat.nx * lat.wall_layers;
+        let mut p = Particles {
+            x: Vec::with_capacity(nf + nw),
+            z: Vec::with_capacity(nf + nw),
+            u: Vec::with_capacity(nf + nw),
+            w: Vec::with_capacity(nf + nw),
+            rho: Vec::with_capacity(nf + nw),
+            mass: Vec::with_capacity(nf + nw),
+            kind: Vec::with_capacity(nf + nw),
+            id: Vec::with_capacity(nf + nw),
+        };
+        let mut push = |x: f64, z: f64, u: f64, m: f64, kind: Kind| {
+            let id = p.x.len() as u32;
+            p.x.push(x);
+            p.z.push(z);
+            p.u.push(u);
+            p.w.push(0.0);
+            p.rho.push(rho0 + rho0 * g * (hsurf - z) / c2);
+            p.mass.push(m);
+            p.kind.push(kind);
+            p.id.push(id);
+        };
+        for j in 0..lat.nz {
+            let z = zb + (j as f64 + 0.5) * lat.dz;
+            let u = u0(z);
+            for i in 0..lat.nx {
+                push(
+                    (i as f64 + 0.5) * lat.dx,
+                    z,
+                    u,
+                    rho0 * lat.dx * lat.dz,
+                    Kind::Fluid,
+                );
+            }
+        }
+        for k in 0..lat.wall_layers {
+            let z = zb - (k as f64 + 0.5) * lat.dx;
+            for i in 0..lat.nx {
+                push(
+                    (i as f64 + 0.5) * lat.dx,
+                    z,
+                    0.0,
+                    rho0 * lat.dx * lat.dx,
+                    Kind::Wall,
+                );
+            }
+        }
+        (p, lat)
+    }
+
+    /// Reorder every array: new index i holds old index `order[i]`.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(order.iter().map(|&o| v[o as usize]));
+            std::mem::swap(v, tmp);
+        }
+        apply(&mut self.x, order, scratch);
+        apply(&mut self.z, order, scratch);
+        apply(&mut self.u, order, scratch);
+        apply(&mut self.w, order, scratch);
+        apply(&mut self.rho, order, scratch);
+        apply(&mut self.mass, order, scratch);
+        let mut tk = Vec::with_capacity(order.len());
+        apply(&mut self.kind, order, &mut tk);
+        let mut ti = Vec::with_capacity(order.len());
+        apply(&mut self.id, order, &mut ti);
+    }
+
+    /// Indices sorted by permanent id (for output).
+    pub fn by_id(&self) -> Vec<usize> {
+        let mut idx = vec![0usize; self.len()];
+        for (i, &id) in self.id.iter().enumerate() {
+            idx[id as usize] = i;
+        }
+        idx
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn column_fills_exactly_to_surface() {
+        let case = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004"])
+            .unwrap();
+        let (p, lat) = Particles::lattice(&case, &|_| 0.0);
+        assert_eq!(lat.nx, 50);
+        // 58 mm / 4 mm = 14.5 rows -> 15 rows of 3.8667 mm (round half away from zero)
+        let top =
+            p.z.iter()
+                .zip(&p.kind)
+                .filter(|(_, k)| **k == Kind::Fluid)
+                .map(|(z, _)| *z)
+                .fold(f64::MIN, f64::max);
+        assert!((top + 0.5 * lat.dz - case.flow.depth).abs() < 1e-12);
+        let volume: f64 = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| p.mass[i] / case.flow.density)
+            .sum();
+        assert!((volume / case.sph.length - case.column_height()).abs() < 1e-12);
+        assert_eq!(p.len(), 50 * lat.nz + 50 * case.wall_layers());
+    }
+
+    #[test]
+    fn permute_moves_every_array() {
+        let case = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004"])
+            .unwrap();
+        let (mut p, _) = Particles::lattice(&case, &|z| z);
+        let q = p.clone();
+        let order: Vec<u32> = (0..p.len() as u32).rev().collect();
+        p.permute(&order, &mut Vec::new());
+        let n = p.len();
+        assert_eq!(p.z[0], q.z[n - 1]);
+        assert_eq!(p.u[0], q.u[n - 1]);
+        assert_eq!(p.id[0], q.id[n - 1]);
+        assert_eq!(p.kind[0], q.kind[n - 1]);
+        let by = p.by_id();
+        assert_eq!(p.id[by[5]], 5);
+    }
+}
