@@ -115,7 +115,9 @@ fn check_finite(what: &'static str, v: &[f64]) -> Result<(), MetricError> {
 pub fn relative_l2(a: &[f64], b: &[f64]) -> Result<f64, MetricError> {
     check_len("a (vs reference b)", a.len(), b.len())?;
     if b.is_empty() {
-        return Err(MetricError::Empty { what: "reference b" });
+        return Err(MetricError::Empty {
+            what: "reference b",
+        });
     }
     check_finite("a", a)?;
     check_finite("b", b)?;
@@ -346,7 +348,9 @@ pub struct Trend {
 pub fn relative_trend(t: &[f64], q: &[f64], window: f64) -> Result<Trend, MetricError> {
     check_len("q (vs t)", q.len(), t.len())?;
     if t.is_empty() {
-        return Err(MetricError::Empty { what: "time series" });
+        return Err(MetricError::Empty {
+            what: "time series",
+        });
     }
     if !(window > 0.0 && window.is_finite()) {
         return Err(MetricError::NotPositive {
