@@ -5,7 +5,10 @@
 //! * [`e_u`], [`e_tau`] — the harness metrics E_u and E_τ over binned SPH
 //!   profiles, built on the general [`binned_relative_l2`];
 //! * [`observed_order`], [`decreasing`] — convergence under refinement;
-//! * [`relative_trend`] — steadiness of a discharge series q(t).
+//! * [`relative_trend`] — steadiness of a discharge series q(t);
+//! * [`share`] — share of one stress component (e.g. the numerical
+//!   pressure-pair flux) in the total;
+//! * [`Interpolator`] — piecewise-linear 1-D profile as a reference function.
 //!
 //! ```text
 //! E_u = ‖u_sph − u_1d‖₂ / ‖u_1d‖₂   over bins with 0 < z < H − 2h              (4.1)
@@ -243,6 +246,105 @@ pub fn e_tau(
     binned_relative_l2(z, tau_sph, tau_lin, drag_top, depth - 2.0 * h)
 }
 
+/// Piecewise-linear interpolant of nodal values, e.g. the 1-D profile, for
+/// use as the reference of [`e_u`] / [`binned_relative_l2`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Interpolator {
+    z: Vec<f64>,
+    v: Vec<f64>,
+}
+
+impl Interpolator {
+    /// From nodes `z` (m, strictly increasing, finite) and values `v`
+    /// (finite); at least two nodes.
+    pub fn new(z: &[f64], v: &[f64]) -> Result<Interpolator, MetricError> {
+        check_len("values (vs z)", v.len(), z.len())?;
+        if z.len() < 2 {
+            return Err(MetricError::Empty {
+                what: "interpolation needs at least two nodes",
+            });
+        }
+        check_finite("z", z)?;
+        check_finite("values", v)?;
+        if let Some(i) = z.windows(2).position(|w| w[1] <= w[0]) {
+            return Err(MetricError::NotPositive {
+                what: "z spacing (z must increase)",
+                index: i,
+                value: z[i + 1] - z[i],
+            });
+        }
+        Ok(Interpolator {
+            z: z.to_vec(),
+            v: v.to_vec(),
+        })
+    }
+
+    /// Value at `z`; `None` outside [z_first, z_last] or for a non-finite z.
+    pub fn get(&self, z: f64) -> Option<f64> {
+        let n = self.z.len();
+        if !(z >= self.z[0] && z <= self.z[n - 1]) {
+            return None;
+        }
+        let i = self.z.partition_point(|&zi| zi <= z).clamp(1, n - 1);
+        let (z0, z1) = (self.z[i - 1], self.z[i]);
+        let t = (z - z0) / (z1 - z0);
+        Some(self.v[i - 1] + t * (self.v[i] - self.v[i - 1]))
+    }
+
+    /// Value at `z`, NaN outside the nodes (so a binned metric reports a
+    /// non-finite reference instead of extrapolating silently).
+    pub fn eval(&self, z: f64) -> f64 {
+        self.get(z).unwrap_or(f64::NAN)
+    }
+}
+
+/// Share of one stress component in the total over a window.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Share {
+    /// Σ part / Σ total over the bins used (-).
+    pub value: f64,
+    /// Number of bins used.
+    pub bins: usize,
+}
+
+/// Share of `part` (e.g. the pressure-pair plane flux, Pa) in `total` (Pa)
+/// over the bins with `lo < z < hi`: Σ part / Σ total. Bins with a
+/// non-finite z, part or total are skipped. Errors when no bin is usable or
+/// the total sums to zero.
+pub fn share(
+    z: &[f64],
+    part: &[f64],
+    total: &[f64],
+    lo: f64,
+    hi: f64,
+) -> Result<Share, MetricError> {
+    check_len("part (vs z)", part.len(), z.len())?;
+    check_len("total (vs z)", total.len(), z.len())?;
+    let (mut sp, mut st, mut bins, mut skipped) = (0.0, 0.0, 0, 0);
+    for ((&zi, &p), &t) in z.iter().zip(part).zip(total) {
+        if zi.is_finite() && !(zi > lo && zi < hi) {
+            continue;
+        }
+        if !(zi.is_finite() && p.is_finite() && t.is_finite()) {
+            skipped += 1;
+            continue;
+        }
+        sp += p;
+        st += t;
+        bins += 1;
+    }
+    if bins == 0 {
+        return Err(MetricError::NoBins { lo, hi, skipped });
+    }
+    if st == 0.0 {
+        return Err(MetricError::ZeroReference { what: "total" });
+    }
+    Ok(Share {
+        value: sp / st,
+        bins,
+    })
+}
+
 /// Least-squares line y = intercept + slope·x.
 fn fit_line(x: &[f64], y: &[f64], what: &'static str) -> Result<(f64, f64), MetricError> {
     let n = x.len() as f64;
@@ -472,6 +574,52 @@ mod tests {
         assert!(matches!(r, Err(MetricError::ZeroReference { .. })));
         let r = e_u(&[0.01], &[1.0], &|_| f64::NAN, 0.05, 0.005);
         assert!(matches!(r, Err(MetricError::NonFinite { .. })));
+    }
+
+    #[test]
+    fn interpolator_and_e_u_against_nodes() {
+        let it = Interpolator::new(&[0.0, 1.0, 3.0], &[0.0, 2.0, 6.0]).unwrap();
+        assert_eq!(it.get(0.5), Some(1.0));
+        assert_eq!(it.get(2.0), Some(4.0));
+        assert_eq!(it.get(3.0), Some(6.0));
+        assert_eq!(it.get(0.0), Some(0.0));
+        assert_eq!(it.get(3.5), None);
+        assert_eq!(it.get(f64::NAN), None);
+        assert!(it.eval(-1.0).is_nan());
+        assert!(Interpolator::new(&[0.0, 0.0], &[1.0, 2.0]).is_err());
+        assert!(Interpolator::new(&[0.0], &[1.0]).is_err());
+        assert!(Interpolator::new(&[0.0, 1.0], &[1.0, f64::NAN]).is_err());
+        // linear reference is reproduced exactly → E_u = 0
+        let it = Interpolator::new(&[-0.01, 0.05], &[0.0, 0.6]).unwrap();
+        let z = [0.005, 0.015, 0.025];
+        let u: Vec<f64> = z.iter().map(|&z| 10.0 * (z + 0.01)).collect();
+        let e = e_u(&z, &u, &|z| it.eval(z), 0.05, 0.002).unwrap();
+        assert_abs_diff_eq!(e.value, 0.0, epsilon = 1e-14);
+        // reference outside its nodes is an error, not a silent extrapolation
+        let r = e_u(
+            &[0.045],
+            &[1.0],
+            &|z| {
+                Interpolator::new(&[0.0, 0.04], &[0.0, 1.0])
+                    .unwrap()
+                    .eval(z)
+            },
+            0.05,
+            0.001,
+        );
+        assert!(matches!(r, Err(MetricError::NonFinite { .. })));
+    }
+
+    #[test]
+    fn share_of_pressure_pairs() {
+        let z = [0.001, 0.01, 0.02, 0.03, 0.049];
+        let part = [9.0, 1.0, 1.0, f64::NAN, 9.0];
+        let total = [9.0, 4.0, 2.0, 1.0, 9.0];
+        let s = share(&z, &part, &total, 0.004, 0.045).unwrap();
+        assert_eq!(s.bins, 2);
+        assert_abs_diff_eq!(s.value, 2.0 / 6.0, epsilon = 1e-15);
+        assert!(share(&z, &part, &[0.0; 5], 0.004, 0.025).is_err());
+        assert!(share(&z, &part, &total, 0.1, 0.2).is_err());
     }
 
     #[test]

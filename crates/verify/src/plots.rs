@@ -1109,7 +1109,19 @@ impl Chart {
 
         let grey = RGBColor(110, 110, 110);
         let small = TextStyle::from((FONT, 12).into_font()).color(&grey);
-        for (label, y) in &self.hlines {
+        // Labels at the right end; a label whose line is within ~3 % of the
+        // axis of the previous one goes to the left end so they do not overlap.
+        let frac = |y: f64| {
+            if self.y_log {
+                (y / yr.start).ln() / (yr.end / yr.start).ln()
+            } else {
+                (y - yr.start) / (yr.end - yr.start)
+            }
+        };
+        let mut order: Vec<&(String, f64)> = self.hlines.iter().collect();
+        order.sort_by(|a, b| a.1.total_cmp(&b.1));
+        let mut prev: Option<(f64, bool)> = None;
+        for (label, y) in order {
             chart
                 .draw_series(DashedLineSeries::new(
                     vec![(xr.start, *y), (xr.end, *y)],
@@ -1118,11 +1130,22 @@ impl Chart {
                     grey.mix(0.7).stroke_width(1),
                 ))
                 .map_err(err)?;
+            let f = frac(*y);
+            let right = match prev {
+                Some((pf, pright)) if (f - pf).abs() < 0.03 => !pright,
+                _ => true,
+            };
+            prev = Some((f, right));
+            let (x, h) = if right {
+                (xr.end, HPos::Right)
+            } else {
+                (xr.start, HPos::Left)
+            };
             chart
                 .draw_series(std::iter::once(Text::new(
                     label.clone(),
-                    (xr.end, *y),
-                    small.pos(Pos::new(HPos::Right, VPos::Bottom)),
+                    (x, *y),
+                    small.pos(Pos::new(h, VPos::Bottom)),
                 )))
                 .map_err(err)?;
         }
