@@ -58,15 +58,24 @@ impl Grid {
     /// The grid of a case: `column.cells` cells, `column.stretching` = β
     /// (see the module docs).
     pub fn for_case(case: &Case) -> Grid {
-        let lo = case.bed.level;
-        let hi = case.flow.depth;
+        Grid::stretched(
+            case.bed.level,
+            Grid::drag_edge(case),
+            case.flow.depth,
+            case.column.cells,
+            case.column.stretching,
+        )
+    }
+
+    /// The drag-zone top z_b + R_k (m) if there is a drag zone strictly
+    /// inside the column.
+    pub fn drag_edge(case: &Case) -> Option<f64> {
         let drag = case.drag();
-        let edge = if drag.coefficient > 0.0 && drag.top > lo && drag.top < hi {
+        if drag.coefficient > 0.0 && drag.top > case.bed.level && drag.top < case.flow.depth {
             Some(drag.top)
         } else {
             None
-        };
-        Grid::stretched(lo, edge, hi, case.column.cells, case.column.stretching)
+        }
     }
 
     /// `n` cells over `lo..hi`, clustered with strength `beta` towards `lo`

@@ -34,6 +34,8 @@ pub struct NewtonReport {
     pub residual: f64,
     /// Scaled residual before each iteration and at the end (-).
     pub history: Vec<f64>,
+    /// Iterations spent on coarser grids to build the start (0 if none).
+    pub coarse_iterations: usize,
 }
 
 fn eval(sys: &mut System, u: &[f64], tr: &Option<Transient<'_>>, r: &mut [f64]) {
@@ -74,6 +76,7 @@ pub(crate) fn solve(
                 iterations: it,
                 residual: res,
                 history,
+                coarse_iterations: 0,
             });
         }
         d.copy_from_slice(&r);
@@ -116,6 +119,7 @@ pub(crate) fn solve(
             iterations: MAX_ITERATIONS,
             residual: res,
             history,
+            coarse_iterations: 0,
         });
     }
     Err(ColumnError::NotConverged {

@@ -64,7 +64,7 @@ impl Profile {
                 let g = (u_cells[k] - u_cells[k - 1]) / (zb - za);
                 (u_cells[k - 1] + g * (z - za), g)
             } else {
-                (surface_velocity(grid, u_cells), 0.0)
+                (surface_velocity(case, grid, u_cells), 0.0)
             };
             let l = closure.length(z);
             let nut = l * l * g.abs();
@@ -122,18 +122,60 @@ impl Profile {
     }
 }
 
-/// Surface velocity (m/s): the parabola through the top two cell centres
-/// with zero slope at H (second order, consistent with τ(H) = 0).
-pub(crate) fn surface_velocity(grid: &Grid, u: &[f64]) -> f64 {
+/// Surface velocity u(H) (m/s): the top cell value plus the integral of the
+/// gradient over the upper half of the top cell,
+///
+/// ```text
+/// u(H) = u_{N−1} + ∫_{z_c}^{H} g dz,  (ν0 + l(z)² |g|) g = τ(z),
+/// τ(z) = τ_{N−1} (H − z) / (H − z_{N−1})                                      (2.6)
+/// ```
+///
+/// with τ_{N−1} the flux through the lower face of the top cell (the linear
+/// stress of steady flow, exact there when the top cell is above the drag
+/// zone) and 8-point Gauss–Legendre quadrature. For the laminar closure
+/// this is exact for the parabola; for the mixing length it resolves the
+/// thin viscous surface layer that the grid does not.
+pub(crate) fn surface_velocity(case: &Case, grid: &Grid, u: &[f64]) -> f64 {
     let n = grid.cells();
     let h = grid.top();
-    let (a, b) = (
-        (h - grid.centres[n - 2]).powi(2),
-        (h - grid.centres[n - 1]).powi(2),
-    );
-    let c = (u[n - 2] - u[n - 1]) / (a - b);
-    u[n - 1] - c * b
+    let closure = case.closure();
+    let nu = case.flow.viscosity;
+    let zf = grid.faces[n - 1];
+    let below = if n >= 2 { u[n - 2] } else { 0.0 };
+    let zb = if n >= 2 {
+        grid.centres[n - 2]
+    } else {
+        grid.bottom()
+    };
+    let g0 = (u[n - 1] - below) / (grid.centres[n - 1] - zb);
+    let l0 = closure.length(zf);
+    let tau0 = (nu + l0 * l0 * g0.abs()) * g0;
+    let (a, b) = (grid.centres[n - 1], h);
+    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+    let mut s = 0.0;
+    for (x, w) in GAUSS8 {
+        let z = mid + half * x;
+        let tau = tau0 * (h - z) / (h - zf);
+        let l = closure.length(z);
+        let l2 = l * l;
+        // (ν + l²|g|) g = τ  →  g = 2τ / (ν + sqrt(ν² + 4 l² |τ|))
+        let g = 2.0 * tau / (nu + (nu * nu + 4.0 * l2 * tau.abs()).sqrt());
+        s += w * g;
+    }
+    u[n - 1] + half * s
 }
+
+/// 8-point Gauss–Legendre nodes and weights on [−1, 1].
+const GAUSS8: [(f64, f64); 8] = [
+    (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+    (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (-0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+    (-0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
+    (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+    (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
+    (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
+];
 
 /// Fitted log law u = (u*/κ) ln((z − d)/z0) with u* = u*_datum.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -191,8 +233,10 @@ pub struct Summary {
     pub u_surface: f64,
     /// max u (m/s).
     pub u_max: f64,
-    /// Newton iterations.
+    /// Newton iterations on the final grid.
     pub iterations: usize,
+    /// Newton iterations on the coarser grids of the nested start.
+    pub iterations_coarse: usize,
     /// Final scaled residual (-).
     pub residual: f64,
     /// Cells of the grid.
@@ -236,11 +280,72 @@ pub fn solve_steady(case: &Case) -> Result<Steady, ColumnError> {
 }
 
 /// Solve the steady column on a given grid.
+///
+/// The Newton start is nested: on grids finer than [`NESTED_MIN_CELLS`] the
+/// problem is first solved on a grid with a quarter of the cells (same
+/// stretching, recursively, starting from [`initial_guess`]), and that
+/// solution is interpolated to the fine grid. `Summary::iterations` counts
+/// the fine-grid iterations, `Summary::iterations_coarse` the others.
 pub fn solve_steady_on(case: &Case, grid: Grid) -> Result<Steady, ColumnError> {
+    let (mut u, coarse) = nested_guess(case, &grid);
     let mut sys = System::new(case, grid)?;
-    let mut u = initial_guess(case, sys.grid());
-    let report = newton::solve(&mut sys, &mut u, None, case.column.tolerance)?;
+    let mut report = newton::solve(&mut sys, &mut u, None, case.column.tolerance)?;
+    report.coarse_iterations = coarse;
     Ok(finish(case, sys.grid().clone(), u, report))
+}
+
+/// Grids with more cells than this get a nested (coarse-grid) start.
+pub const NESTED_MIN_CELLS: usize = 64;
+
+/// Newton start on `grid` and the coarse-grid iterations spent on it. A
+/// coarse solve that fails falls back to [`initial_guess`].
+fn nested_guess(case: &Case, grid: &Grid) -> (Vec<f64>, usize) {
+    let n = grid.cells();
+    if n <= NESTED_MIN_CELLS {
+        return (initial_guess(case, grid), 0);
+    }
+    let coarse = Grid::stretched(
+        grid.bottom(),
+        Grid::drag_edge(case),
+        grid.top(),
+        n / 4,
+        case.column.stretching,
+    );
+    let (mut u, it0) = nested_guess(case, &coarse);
+    let Ok(mut sys) = System::new(case, coarse) else {
+        return (initial_guess(case, grid), 0);
+    };
+    let tol = case.column.tolerance.max(1e-8);
+    match newton::solve(&mut sys, &mut u, None, tol) {
+        Ok(rep) => {
+            let c = sys.grid();
+            let us = surface_velocity(case, c, &u);
+            let out = grid
+                .centres
+                .iter()
+                .map(|&z| interpolate_cells(c, &u, us, z))
+                .collect();
+            (out, it0 + rep.iterations)
+        }
+        Err(_) => (initial_guess(case, grid), 0),
+    }
+}
+
+/// u(z) from cell values: linear between centres, 0 at the bed, `u_top` at H.
+fn interpolate_cells(grid: &Grid, u: &[f64], u_top: f64, z: f64) -> f64 {
+    let c = &grid.centres;
+    let n = c.len();
+    if z <= c[0] {
+        let t = (z - grid.bottom()) / (c[0] - grid.bottom());
+        return t.max(0.0) * u[0];
+    }
+    if z >= c[n - 1] {
+        let t = (z - c[n - 1]) / (grid.top() - c[n - 1]);
+        return u[n - 1] + t.min(1.0) * (u_top - u[n - 1]);
+    }
+    let k = c.partition_point(|&x| x <= z).clamp(1, n - 1);
+    let t = (z - c[k - 1]) / (c[k] - c[k - 1]);
+    u[k - 1] + t * (u[k] - u[k - 1])
 }
 
 pub(crate) fn finish(case: &Case, grid: Grid, u: Vec<f64>, report: NewtonReport) -> Steady {
@@ -361,6 +466,7 @@ fn summarise(
         u_surface,
         u_max: profile.u.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         iterations: report.iterations,
+        iterations_coarse: report.coarse_iterations,
         residual: report.residual,
         cells: grid.cells(),
         depth: big_h,

@@ -195,7 +195,7 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
     let mut history = vec![HistoryPoint {
         t: 0.0,
         q: q_of(&u),
-        u_surface: steady::surface_velocity(&grid, &u),
+        u_surface: steady::surface_velocity(case, &grid, &u),
     }];
     let mut snapshots = vec![(0.0, u.clone())];
     let mut stride = 1usize;
@@ -249,7 +249,7 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
         history.push(HistoryPoint {
             t,
             q,
-            u_surface: steady::surface_velocity(&grid, &u),
+            u_surface: steady::surface_velocity(case, &grid, &u),
         });
         done = within(q) && t >= opts.t_min - 1e-12 * dt;
         if step % stride == 0 || done {
