@@ -182,17 +182,6 @@ pub enum ZAxis {
     },
 }
 
-/// Where the legend goes. The legend is drawn in a panel beside the plot, so
-/// it never hides data; this only chooses its vertical alignment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LegendAlign {
-    /// Top of the panel.
-    #[default]
-    Top,
-    /// Middle of the panel.
-    Middle,
-}
-
 /// A generic profile plot: quantity on x, z on y.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProfilePlot {
