@@ -1,13 +1,251 @@
-//! `roughbed column` (not implemented yet: being built under its issue).
+//! `roughbed column`: 1-D steady solve and design summary; with
+//! `--discharge` the normal depth, with `--discharge --depth` the slope.
 
-use super::{CaseArgs, InputError, Verbosity};
+use std::path::PathBuf;
+
+use anyhow::Context;
+use column::{ColumnError, Steady, Summary};
+use physics::Case;
+use serde::Serialize;
+
+use super::{write_file, CaseArgs, InputError, Verbosity};
+
+const EXAMPLES: &str = "\
+Examples:
+  roughbed column                                  paper case, summary table
+  roughbed column --json                           summary as JSON
+  roughbed column cases/laminar.toml --out p.csv   laminar case, profile to CSV
+  roughbed column --set flow.depth=0.1 --set turbulence.model=sps
+  roughbed column --discharge 0.02                 normal depth for q = 0.02 m^2/s
+  roughbed column --discharge 0.02 --depth 0.06    slope for q and depth
+
+The profile CSV has one row per cell face (bed to surface) and the columns
+z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag (m, m/s, 1/s, m, m^2/s, Pa,
+Pa, Pa, m/s^2). U is the mean velocity over max(z_b,0)..H, U_column over z_b..H.";
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     pub case: CaseArgs,
+    /// Write the per-node profile to this CSV file.
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// Print the summary as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Discharge per unit width Q (m^2/s): solve for the normal depth (or,
+    /// with --depth, for the slope).
+    #[arg(long, value_name = "Q", allow_negative_numbers = true)]
+    pub discharge: Option<f64>,
+    /// Free-surface level H above the datum (m); same as --set flow.depth=H.
+    /// With --discharge: solve for the slope at this depth.
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
+    pub depth: Option<f64>,
 }
 
-pub fn run(_args: Args, _v: Verbosity) -> anyhow::Result<()> {
-    Err(InputError("`roughbed column` is not implemented yet".into()).into())
+/// The summary with the solved-for unknown flagged.
+#[derive(Serialize)]
+struct Output<'a> {
+    #[serde(flatten)]
+    summary: &'a Summary,
+    /// Which quantity was solved for: "profile", "depth" or "slope".
+    solved_for: &'static str,
+    case: &'a str,
+}
+
+pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    let mut case = args.case.load()?;
+    if let Some(q) = args.discharge {
+        if !(q.is_finite() && q > 0.0) {
+            return Err(InputError(format!(
+                "--discharge {q}: the discharge per unit width must be a number > 0 (m^2/s)"
+            ))
+            .into());
+        }
+    }
+    let (steady, solved_for) = match (args.discharge, args.depth) {
+        (None, depth) => {
+            if let Some(h) = depth {
+                case = case
+                    .with_overrides(&[&format!("flow.depth={h}")])
+                    .with_context(|| format!("--depth {h}"))?;
+            }
+            (
+                column::solve_steady(&case).context("steady column solve")?,
+                "profile",
+            )
+        }
+        (Some(q), None) => {
+            let (h, s) =
+                column::normal_depth(&case, q).map_err(|e| input_or_numerical(e, "--discharge"))?;
+            case.flow.depth = h;
+            (s, "depth")
+        }
+        (Some(q), Some(h)) => {
+            // validate the depth against the case rules (drag zone, z_m)
+            let checked = case
+                .with_overrides(&[&format!("flow.depth={h}")])
+                .with_context(|| format!("--depth {h}"))?;
+            let (s0, s) = column::slope_for(&checked, q, h)
+                .map_err(|e| input_or_numerical(e, "--discharge/--depth"))?;
+            case = checked;
+            case.flow.slope = s0;
+            (s, "slope")
+        }
+    };
+    if let Some(path) = &args.out {
+        write_file(path, steady.profile.to_csv().as_bytes())?;
+    }
+    if args.json {
+        let out = Output {
+            summary: &steady.summary,
+            solved_for,
+            case: &case.name,
+        };
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else if v != Verbosity::Quiet {
+        print!("{}", table(&case, &steady, solved_for, v));
+        if let Some(path) = &args.out {
+            println!("profile written to {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// A column error as CLI error: a request without a solution (no root in
+/// the admissible bracket) or an argument out of range is bad input (exit
+/// 2) and names the flag; anything else is a numerical failure (exit 3).
+pub(crate) fn input_or_numerical(e: ColumnError, flag: &str) -> anyhow::Error {
+    match e {
+        ColumnError::NoRoot { .. } | ColumnError::InvalidArgument { .. } => {
+            InputError(format!("{flag}: {e}")).into()
+        }
+        e => anyhow::Error::new(e),
+    }
+}
+
+/// The human-readable design summary.
+pub fn table(case: &Case, s: &Steady, solved_for: &str, v: Verbosity) -> String {
+    let m = &s.summary;
+    let mut t = String::new();
+    t.push_str(&format!(
+        "roughbed column: {} — {}\n",
+        case.name, case.description
+    ));
+    t.push_str(&format!(
+        "  closure {}, {} cells (stretching {}), {} Newton iterations (+{} on coarser grids), \
+         residual {:.1e}\n",
+        model_name(case),
+        m.cells,
+        case.column.stretching,
+        m.iterations,
+        m.iterations_coarse,
+        m.residual
+    ));
+    let mut row = |name: &str, value: String, unit: &str| {
+        t.push_str(&format!("  {name:<38} {value:>14} {unit}\n"));
+    };
+    let mark = |what: &str| {
+        if solved_for == what {
+            "  <- solved"
+        } else {
+            ""
+        }
+    };
+    row(
+        "depth H (surface above datum)",
+        format!("{:.6}", m.depth),
+        &format!("m{}", mark("depth")),
+    );
+    row(
+        "slope S0",
+        format!("{:.6e}", m.slope),
+        &format!("-{}", mark("slope")),
+    );
+    row("discharge q (z_b..H)", format!("{:.6e}", m.q), "m^2/s");
+    row(
+        "mean velocity U (over max(z_b,0)..H)",
+        format!("{:.6}", m.u_mean),
+        "m/s",
+    );
+    row(
+        "mean velocity U_column (z_b..H)",
+        format!("{:.6}", m.u_mean_column),
+        "m/s",
+    );
+    row(
+        "surface velocity u(H)",
+        format!("{:.6}", m.u_surface),
+        "m/s",
+    );
+    row("shear velocity u* (bed)", format!("{:.6}", m.u_star), "m/s");
+    row(
+        "shear velocity u* (datum)",
+        format!("{:.6}", m.u_star_datum),
+        "m/s",
+    );
+    row("bed shear stress tau_b", format!("{:.4}", m.tau_b), "Pa");
+    row(
+        "  of which wall friction",
+        format!("{:.4}", m.tau_wall),
+        "Pa",
+    );
+    row("Darcy f", format!("{:.5}", m.f), "-");
+    row("Chezy C", format!("{:.3}", m.chezy), "m^0.5/s");
+    row("Manning n", format!("{:.5}", m.manning), "s/m^(1/3)");
+    row("Froude number", format!("{:.4}", m.froude), "-");
+    row(
+        "Reynolds number U h / nu",
+        format!("{:.4e}", m.reynolds),
+        "-",
+    );
+    match &m.log_law {
+        Some(l) => {
+            row(
+                "log law: kappa (with u* datum)",
+                format!("{:.4}", l.kappa),
+                "-",
+            );
+            row(
+                "log law: displacement d",
+                format!("{:.6}", l.displacement),
+                "m",
+            );
+            row("log law: roughness length z0", format!("{:.4e}", l.z0), "m");
+            if v == Verbosity::Verbose {
+                row(
+                    "log law: fitted range",
+                    format!("{:.4}..{:.4}", l.z_from, l.z_to),
+                    "m",
+                );
+                row(
+                    "log law: rms misfit / mean u",
+                    format!("{:.2e}", l.rms),
+                    "-",
+                );
+            }
+        }
+        None => row(
+            "log law",
+            "no fit".into(),
+            "(too few points or not increasing)",
+        ),
+    }
+    if v == Verbosity::Verbose {
+        t.push_str("  Newton scaled residual by iteration:");
+        for r in &s.newton.history {
+            t.push_str(&format!(" {r:.2e}"));
+        }
+        t.push('\n');
+    }
+    t
+}
+
+fn model_name(case: &Case) -> &'static str {
+    match case.turbulence.model {
+        physics::TurbulenceModel::MixingLength => "mixing-length",
+        physics::TurbulenceModel::Sps => "sps",
+        physics::TurbulenceModel::Laminar => "laminar",
+    }
 }
