@@ -3,6 +3,7 @@
 pub mod cases;
 pub mod column;
 pub mod converge;
+pub mod progress;
 pub mod sph;
 pub mod spinup;
 pub mod sweep;

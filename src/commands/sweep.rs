@@ -1,13 +1,116 @@
-//! `roughbed sweep` (not implemented yet: being built under its issue).
+//! `roughbed sweep`: closure benchmarking (SPEC §6).
 
-use super::{CaseArgs, InputError, Verbosity};
+use std::path::PathBuf;
+
+use verify::harness;
+use verify::report::{markdown_table, Report};
+
+use super::progress::SphBars;
+use super::{out_dir, CaseArgs, InputError, Verbosity};
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  roughbed sweep                          # 1-D: mixing length, SPS C_s = 0.1, 0.15, 0.2, laminar
+  roughbed sweep --smagorinsky 0.1,0.3
+  roughbed sweep --sph --set sph.particle_spacing=0.004   # also run every closure in SPH
+
+E_u is measured against the mixing-length 1-D reference.")]
 pub struct Args {
     #[command(flatten)]
     pub case: CaseArgs,
+    /// Smagorinsky constants to try.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![0.1, 0.15, 0.2])]
+    pub smagorinsky: Vec<f64>,
+    /// Also run each closure in SPH (slow).
+    #[arg(long)]
+    pub sph: bool,
+    /// Start scale of the SPH runs.
+    #[arg(long, default_value_t = 0.7)]
+    pub start_scale: f64,
+    /// Output directory (default out/sweep-<case>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the table as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Worker threads.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
-pub fn run(_args: Args, _v: Verbosity) -> anyhow::Result<()> {
-    Err(InputError("`roughbed sweep` is not implemented yet".into()).into())
+fn num(v: Option<f64>, p: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.p$}"),
+        _ => "-".into(),
+    }
+}
+
+pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    let case = args.case.load()?;
+    if args
+        .smagorinsky
+        .iter()
+        .any(|c| !(c.is_finite() && *c > 0.0 && *c <= 1.0))
+    {
+        return Err(InputError("--smagorinsky: values must satisfy 0 < C_s <= 1".into()).into());
+    }
+    let mut bars = SphBars::new(v);
+    let rows = harness::sweep(
+        &case,
+        &args.smagorinsky,
+        args.sph,
+        args.start_scale,
+        args.threads,
+        &mut |l, p| bars.update(l, p),
+    )?;
+    bars.finish();
+    let headers = [
+        "closure",
+        "q (m²/s)",
+        "U (m/s)",
+        "u_surface (m/s)",
+        "E_u 1-D",
+        "1-D time (ms)",
+        "E_u SPH",
+        "q_SPH/q_1d(ML)",
+        "SPH steady",
+        "SPH time (s)",
+    ];
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.closure.clone(),
+                format!("{:.5}", r.q),
+                format!("{:.4}", r.u_mean),
+                format!("{:.4}", r.u_surface),
+                format!("{:.4}", r.e_u_1d),
+                format!("{:.3}", 1e3 * r.seconds_1d),
+                num(r.sph.as_ref().map(|m| m.e_u), 4),
+                num(r.sph.as_ref().map(|m| m.q_ratio), 4),
+                r.sph.as_ref().map_or("-".into(), |m| {
+                    if m.steady {
+                        "yes".into()
+                    } else {
+                        "no".into()
+                    }
+                }),
+                num(r.seconds_sph, 1),
+            ]
+        })
+        .collect();
+    let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
+    let mut report = Report::new(format!("roughbed sweep — {}", case.name));
+    report.table("Closures", &headers, &table);
+    report.write(&dir.join("report.md"))?;
+    super::write_file(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&rows)?.as_bytes(),
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else if v != Verbosity::Quiet {
+        println!("{}", markdown_table(&headers, &table));
+    }
+    Ok(())
 }

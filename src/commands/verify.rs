@@ -1,13 +1,84 @@
-//! `roughbed verify` (not implemented yet: being built under its issue).
+//! `roughbed verify`: the main job (SPEC §4, §6).
 
-use super::{CaseArgs, InputError, Verbosity};
+use std::path::PathBuf;
+
+use super::progress::SphBars;
+use super::{out_dir, CaseArgs, ToleranceFailed, Verbosity};
 
 #[derive(Debug, clap::Args)]
+#[command(after_help = "Examples:
+  roughbed verify --quick                 # CI-sized cross-check (d_p = 4 mm), a few minutes
+  roughbed verify                         # paper resolution d_p = 2 mm
+  roughbed verify --quick --set sph.kernel=cubic --set sph.smoothing_ratio=1.3
+  roughbed verify cases/kazemi2017.toml --out out/my-verify --no-sps
+
+Writes report.md, summary.json, SVG figures (a)-(g) and one directory per SPH
+run (profile.csv, planeflux.csv, history.csv, summary.json). Exit status 4
+when a tolerance of [verify] fails, with one line per failure.")]
 pub struct Args {
     #[command(flatten)]
     pub case: CaseArgs,
+    /// CI-sized run: d_p = 4 mm.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output directory (default out/verify-<case>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Start the SPH runs from this multiple of the steady 1-D profile.
+    #[arg(long, default_value_t = 0.7, value_name = "S")]
+    pub start_scale: f64,
+    /// Skip the paper-scheme run.
+    #[arg(long)]
+    pub no_paper: bool,
+    /// Skip the SPS run.
+    #[arg(long)]
+    pub no_sps: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
-pub fn run(_args: Args, _v: Verbosity) -> anyhow::Result<()> {
-    Err(InputError("`roughbed verify` is not implemented yet".into()).into())
+pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    let case = args.case.load()?;
+    if !(args.start_scale.is_finite() && (0.0..=3.0).contains(&args.start_scale)) {
+        return Err(super::InputError(format!(
+            "--start-scale = {}: allowed 0 <= S <= 3",
+            args.start_scale
+        ))
+        .into());
+    }
+    let dir = out_dir(args.out.as_deref(), "verify", &case)?;
+    let opts = verify::harness::VerifyOptions {
+        quick: args.quick,
+        start_scale: args.start_scale,
+        out_dir: dir.clone(),
+        threads: args.threads,
+        paper: !args.no_paper,
+        sps: !args.no_sps,
+    };
+    let mut bars = SphBars::new(v);
+    let outcome = verify::harness::verify(&case, &opts, &mut |l, p| bars.update(l, p))?;
+    bars.finish();
+    if v != Verbosity::Quiet {
+        println!(
+            "{}",
+            outcome
+                .report
+                .to_markdown()
+                .lines()
+                .take_while(|l| !l.starts_with("## Figures"))
+                .collect::<Vec<_>>()
+                .join("\n")
+        );
+        println!("report: {}", dir.join("report.md").display());
+    }
+    let reasons = outcome.reasons();
+    if reasons.is_empty() {
+        Ok(())
+    } else {
+        for r in &reasons {
+            eprintln!("FAIL: {r}");
+        }
+        Err(ToleranceFailed(format!("{} verification check(s) failed", reasons.len())).into())
+    }
 }
