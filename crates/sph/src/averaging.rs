@@ -31,7 +31,7 @@ pub struct Sample {
     pub drag: f64,
 }
 
-const NF: usize = 10; // n, u, w, uu, ww, uw, rho, p, model, visc, (drag separately)
+const NF: usize = 12; // n, u, w, uu, ww, uw, rho, p, model, visc, drag, z
 
 /// Running sums per bin.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,8 +42,8 @@ pub struct BinAccumulator {
     pub width: f64,
     /// H (m).
     pub top: f64,
-    /// Per bin: [n, Σu, Σw, Σuu, Σww, Σuw, Σρ, ΣP, Στ_model, Στ_visc, Σdrag].
-    pub sums: Vec<[f64; NF + 1]>,
+    /// Per bin: [n, Σu, Σw, Σuu, Σww, Σuw, Σρ, ΣP, Στ_model, Στ_visc, Σdrag, Σz].
+    pub sums: Vec<[f64; NF]>,
     /// Time samples taken.
     pub time_samples: u64,
 }
@@ -56,7 +56,7 @@ impl BinAccumulator {
             z0,
             width,
             top,
-            sums: vec![[0.0; NF + 1]; n],
+            sums: vec![[0.0; NF]; n],
             time_samples: 0,
         }
     }
@@ -98,6 +98,7 @@ impl BinAccumulator {
         b[8] += s.tau_model;
         b[9] += s.tau_visc;
         b[10] += s.drag;
+        b[11] += z;
     }
 
     /// The averaged profile (V.1–V.4). Empty bins give NaN.
@@ -123,6 +124,7 @@ impl BinAccumulator {
             p.drag.push(m(10));
             p.u_rms.push((m(3) - u * u).max(0.0).sqrt());
             p.w_rms.push((m(4) - w * w).max(0.0).sqrt());
+            p.z_mean.push(m(11));
             p.samples.push(c as u64);
         }
         p.time_samples = self.time_samples;
@@ -135,6 +137,9 @@ impl BinAccumulator {
 pub struct BinProfile {
     /// Bin centre z (m).
     pub z: Vec<f64>,
+    /// Mean height of the samples in the bin (m): where the bin averages
+    /// sit (rows of the initial lattice need not be centred in the bins).
+    pub z_mean: Vec<f64>,
     /// ⟨u⟩ (m/s).
     pub u: Vec<f64>,
     /// ⟨w⟩ (m/s).
@@ -175,12 +180,13 @@ impl BinProfile {
     /// CSV with a header row naming each column and its unit.
     pub fn to_csv(&self) -> String {
         let mut s = String::from(
-            "z_m,u_m_s,w_m_s,rho_kg_m3,p_pa,tau_model_pa,tau_visc_pa,tau_reynolds_pa,\
+            "z_m,z_mean_m,u_m_s,w_m_s,rho_kg_m3,p_pa,tau_model_pa,tau_visc_pa,tau_reynolds_pa,\
              tau_total_pa,drag_m_s2,u_rms_m_s,w_rms_m_s,samples\n",
         );
         for k in 0..self.z.len() {
             let row = [
                 self.z[k],
+                self.z_mean[k],
                 self.u[k],
                 self.w[k],
                 self.rho[k],

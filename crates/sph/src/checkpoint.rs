@@ -226,7 +226,7 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
         let nb = d.len()?;
         let mut sums = Vec::with_capacity(nb);
         for _ in 0..nb {
-            let mut b = [0.0; 11];
+            let mut b = [0.0; 12];
             for v in &mut b {
                 *v = d.f64()?;
             }

@@ -28,7 +28,7 @@ use physics::{Closure, Drag, PressureGradient, WallKind};
 use rayon::prelude::*;
 
 use crate::kernel::Kernel;
-use crate::neighbours::Grid;
+use crate::neighbours::NeighbourList;
 use crate::particles::{Kind, Particles};
 
 /// Physical and numerical parameters resolved from the case.
@@ -125,6 +125,14 @@ pub struct View {
     pub u: f64,
     /// As `u`, vertical (m/s).
     pub w: f64,
+    /// V = m/ρ (m², per unit width).
+    pub vol: f64,
+    /// 1/ρ (m³/kg).
+    pub inv_rho: f64,
+    /// pk/ρ² (Pa m⁶/kg²).
+    pub pr: f64,
+    /// Fluid particle?
+    pub fluid: bool,
 }
 
 /// Results of pass A.
@@ -166,7 +174,13 @@ const MIN_LEN: usize = 64;
 
 /// Pass W: the neighbour view of every particle, with the Adami wall
 /// extrapolation (W.1–W.2).
-pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, out: &mut Vec<View>) {
+pub fn pass_wall<K: Kernel>(
+    k: K,
+    prm: &Params,
+    nl: &NeighbourList,
+    pt: &Particles,
+    out: &mut Vec<View>,
+) {
     let split = prm.pg == PressureGradient::HydrostaticSplit;
     out.resize(pt.len(), View::default());
     out.par_iter_mut()
@@ -179,8 +193,10 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, out
                 (Kind::Wall, WallKind::Adami) => {
                     let (mut sw, mut sp, mut su, mut sv) = (0.0, 0.0, 0.0, 0.0);
                     let za = pt.z[a];
-                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, _, _, r| {
+                    for j in nl.range(a) {
+                        let b = nl.idx[j] as usize;
                         if pt.kind[b] == Kind::Fluid {
+                            let r = (nl.dx[j] * nl.dx[j] + nl.dz[j] * nl.dz[j]).sqrt();
                             let wk = k.w(r);
                             sw += wk;
                             sp +=
@@ -188,7 +204,7 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, out
                             su += pt.u[b] * wk;
                             sv += pt.w[b] * wk;
                         }
-                    });
+                    }
                     if sw > 0.0 {
                         let pw = sp / sw;
                         (pw, prm.rho0 + pw / (prm.c0 * prm.c0), -su / sw, -sv / sw)
@@ -202,16 +218,26 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, out
             } else {
                 p
             };
-            *v = View { p, pk, rho, u, w };
+            let inv_rho = 1.0 / rho;
+            *v = View {
+                p,
+                pk,
+                rho,
+                u,
+                w,
+                vol: pt.mass[a] * inv_rho,
+                inv_rho,
+                pr: pk * inv_rho * inv_rho,
+                fluid: pt.kind[a] == Kind::Fluid,
+            };
         });
 }
 
 /// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
 /// concentration gradients (A.3–A.4), and the closure stress (A.5).
-pub fn pass_a<K: Kernel>(
-    k: K,
+pub fn pass_a(
     prm: &Params,
-    grid: &Grid,
+    nl: &NeighbourList,
     pt: &Particles,
     view: &[View],
     out: &mut Vec<PassA>,
@@ -231,14 +257,14 @@ pub fn pass_a<K: Kernel>(
                     let (ua, wa, rhoa) = (pt.u[a], pt.w[a], pt.rho[a]);
                     let mut div = 0.0;
                     let mut diff = 0.0;
-                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, rr| {
-                        let f = k.f(rr);
-                        let vb = view[b];
-                        let vol = pt.mass[b] / vb.rho;
-                        let (gx, gz) = (dx * f * vol, dz * f * vol);
+                    for j in nl.range(a) {
+                        let (b, dx, dz, f) = (nl.idx[j] as usize, nl.dx[j], nl.dz[j], nl.f[j]);
+                        let vb = &view[b];
+                        let fv = f * vb.vol;
+                        let (gx, gz) = (dx * fv, dz * fv);
                         // continuity: the wall's own (zero) velocity
-                        let (ub, wb) = if pt.kind[b] == Kind::Fluid {
-                            diff += vol * ((rhoa - vb.rho) + hydro * dz) * f;
+                        let (ub, wb) = if vb.fluid {
+                            diff += ((rhoa - vb.rho) + hydro * dz) * fv;
                             (vb.u, vb.w)
                         } else {
                             (0.0, 0.0)
@@ -254,19 +280,19 @@ pub fn pass_a<K: Kernel>(
                         r.grad_rho[1] += drh * gz;
                         r.grad_c[0] += gx;
                         r.grad_c[1] += gz;
-                    });
+                    }
                     r.drho = rhoa * div + dcoef * diff;
                 }
                 Kind::Wall if dbc => {
                     let rhoa = pt.rho[a];
                     let mut div = 0.0;
-                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, rr| {
+                    for j in nl.range(a) {
+                        let b = nl.idx[j] as usize;
                         if pt.kind[b] == Kind::Fluid {
-                            let f = k.f(rr);
-                            let vol = pt.mass[b] / view[b].rho;
-                            div -= (pt.u[b] * dx + pt.w[b] * dz) * f * vol;
+                            let vol = view[b].vol;
+                            div -= (pt.u[b] * nl.dx[j] + pt.w[b] * nl.dz[j]) * nl.f[j] * vol;
                         }
-                    });
+                    }
                     r.drho = rhoa * div;
                 }
                 Kind::Wall => {}
@@ -293,11 +319,10 @@ pub fn pass_a<K: Kernel>(
 }
 
 /// Pair force on fluid particle a from neighbour b (B.2–B.4), `dx, dz` =
-/// r_a − r_b, `r` = |r_ab|. Shared by the force loop and the plane flux.
+/// r_a − r_b, `f` = F_ab. Shared by the force loop and the plane flux.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub fn pair_force<K: Kernel>(
-    k: &K,
+pub fn pair_force(
     prm: &Params,
     pt: &Particles,
     view: &[View],
@@ -306,23 +331,20 @@ pub fn pair_force<K: Kernel>(
     b: usize,
     dx: f64,
     dz: f64,
-    r: f64,
+    f: f64,
 ) -> PairForce {
-    let f = k.f(r);
-    let va = view[a];
-    let vb = view[b];
+    let r2 = dx * dx + dz * dz;
+    let va = &view[a];
+    let vb = &view[b];
     let mb = pt.mass[b];
-    let (rhoa, rhob) = (va.rho, vb.rho);
     let pi = match prm.pg {
-        PressureGradient::Paper | PressureGradient::HydrostaticSplit => {
-            va.pk / (rhoa * rhoa) + vb.pk / (rhob * rhob)
-        }
-        PressureGradient::Difference => (vb.pk - va.pk) / (rhoa * rhob),
+        PressureGradient::Paper | PressureGradient::HydrostaticSplit => va.pr + vb.pr,
+        PressureGradient::Difference => (vb.pk - va.pk) * va.inv_rho * vb.inv_rho,
     };
     let cp = -mb * pi * f;
-    let visc = mb * 4.0 * prm.nu0 * r * r * f / ((rhoa + rhob) * (r * r + prm.eta2));
-    let (sa, sb) = (stress[a], stress[b]);
-    let t = |i: usize| sa[i] / rhoa + sb[i] / rhob;
+    let visc = mb * 4.0 * prm.nu0 * r2 * f / ((va.rho + vb.rho) * (r2 + prm.eta2));
+    let (sa, sb) = (&stress[a], &stress[b]);
+    let t = |i: usize| sa[i] * va.inv_rho + sb[i] * vb.inv_rho;
     let mf = mb * f;
     PairForce {
         pressure: [cp * dx, cp * dz],
@@ -332,10 +354,9 @@ pub fn pair_force<K: Kernel>(
 }
 
 /// Pass B: the momentum equation (B.1) for every fluid particle.
-pub fn pass_b<K: Kernel>(
-    k: K,
+pub fn pass_b(
     prm: &Params,
-    grid: &Grid,
+    nl: &NeighbourList,
     pt: &Particles,
     view: &[View],
     stress: &[[f64; 3]],
@@ -353,15 +374,21 @@ pub fn pass_b<K: Kernel>(
                 return;
             }
             let (mut ax, mut az) = (0.0, 0.0);
-            grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
-                let pf = pair_force(&k, prm, pt, view, stress, a, b, dx, dz, r);
-                ax += pf.pressure[0] + pf.laminar[0];
-                az += pf.pressure[1] + pf.laminar[1];
-                if turbulent {
-                    ax += pf.turbulent[0];
-                    az += pf.turbulent[1];
+            if turbulent {
+                for j in nl.range(a) {
+                    let b = nl.idx[j] as usize;
+                    let pf = pair_force(prm, pt, view, stress, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
+                    ax += pf.pressure[0] + pf.laminar[0] + pf.turbulent[0];
+                    az += pf.pressure[1] + pf.laminar[1] + pf.turbulent[1];
                 }
-            });
+            } else {
+                for j in nl.range(a) {
+                    let b = nl.idx[j] as usize;
+                    let pf = pair_force(prm, pt, view, stress, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
+                    ax += pf.pressure[0] + pf.laminar[0];
+                    az += pf.pressure[1] + pf.laminar[1];
+                }
+            }
             let gz = if split {
                 prm.g * (prm.rho0 / pt.rho[a] - 1.0)
             } else {
@@ -377,6 +404,7 @@ pub fn pass_b<K: Kernel>(
 mod tests {
     use super::*;
     use crate::kernel::WendlandC2;
+    use crate::neighbours::Grid;
     use rand::{Rng, SeedableRng};
 
     /// On a perturbed particle set the difference form gives zero force for
@@ -419,6 +447,10 @@ mod tests {
                         rho: prm.rho0,
                         u: 0.0,
                         w: 0.0,
+                        vol: pt.mass[a] / prm.rho0,
+                        inv_rho: 1.0 / prm.rho0,
+                        pr: pk / (prm.rho0 * prm.rho0),
+                        fluid: pt.kind[a] == Kind::Fluid,
                     }
                 })
                 .collect();
@@ -430,7 +462,7 @@ mod tests {
                 }
                 let (mut fx, mut fz) = (0.0, 0.0);
                 grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
-                    let pf = pair_force(&k, &prm, &pt, &view, &stress, a, b, dx, dz, r);
+                    let pf = pair_force(&prm, &pt, &view, &stress, a, b, dx, dz, k.f(r));
                     fx += pf.pressure[0];
                     fz += pf.pressure[1];
                 });

@@ -54,17 +54,15 @@ impl Kernel for CubicSpline {
     }
     #[inline(always)]
     fn f(&self, r: f64) -> f64 {
+        // branch-free: W = σ (¼ t2³ − t1³), t2 = (2 − q)₊, t1 = (1 − q)₊,
+        // dW/dq = σ (−¾ t2² + 3 t1²), F = dW/dq / (h² q)
         let q = r * self.inv_h;
-        let c = self.sigma * self.inv_h * self.inv_h;
-        if q < 1.0 {
-            // dW/dr = σ/h (−3q + 9/4 q²); divided by r = q h
-            c * (-3.0 + 2.25 * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -c * 0.75 * t * t / q
-        } else {
-            0.0
+        let t2 = (2.0 - q).max(0.0);
+        let t1 = (1.0 - q).max(0.0);
+        if q <= 0.0 {
+            return -3.0 * self.sigma * self.inv_h * self.inv_h;
         }
+        self.sigma * self.inv_h * self.inv_h * (3.0 * t1 * t1 - 0.75 * t2 * t2) / q
     }
     fn support(&self) -> f64 {
         2.0 * self.h
@@ -101,13 +99,9 @@ impl Kernel for WendlandC2 {
     #[inline(always)]
     fn f(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
-        if q < 2.0 {
-            // dW/dq = −5 σ q (1 − q/2)³; F = dW/dr / r = −5 σ/h² (1 − q/2)³
-            let t = 1.0 - 0.5 * q;
-            -5.0 * self.sigma * self.inv_h * self.inv_h * t * t * t
-        } else {
-            0.0
-        }
+        // dW/dq = −5 σ q (1 − q/2)³; F = dW/dr / r = −5 σ/h² (1 − q/2)³
+        let t = (1.0 - 0.5 * q).max(0.0);
+        -5.0 * self.sigma * self.inv_h * self.inv_h * t * t * t
     }
     fn support(&self) -> f64 {
         2.0 * self.h

@@ -26,7 +26,8 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// Grid over x ∈ [0, L), z ∈ [z_lo, z_hi] with cells of at least `support` (m).
+    /// Grid over x ∈ [0, L), z ∈ [z_lo, z_hi] with cells of at least
+    /// `support` (m), the search radius.
     pub fn new(length: f64, z_lo: f64, z_hi: f64, support: f64) -> Grid {
         let ncx = ((length / support).floor() as usize).max(1);
         let cell_w = length / ncx as f64;
@@ -195,6 +196,193 @@ mod tests {
                     for b in want { prop_assert!(got.contains(&b)); }
                 }
             }
+        }
+    }
+}
+
+/// Per-particle neighbour lists of one evaluation: index, r_ab and
+/// F_ab = (1/r) dW/dr, built once from the cell grid and reused by every
+/// pass (the candidate test is branch-free; the kernel is evaluated once
+/// per pair).
+#[derive(Debug, Clone, Default)]
+pub struct NeighbourList {
+    /// Slots per particle.
+    pub cap: usize,
+    /// Neighbours of particle a: slots a·cap .. a·cap + count[a].
+    pub count: Vec<u32>,
+    /// Neighbour index b.
+    pub idx: Vec<u32>,
+    /// x_a − x_b (m), minimum image.
+    pub dx: Vec<f64>,
+    /// z_a − z_b (m).
+    pub dz: Vec<f64>,
+    /// F_ab (1/m⁴).
+    pub f: Vec<f64>,
+}
+
+impl NeighbourList {
+    /// Neighbour slots of particle a.
+    #[inline(always)]
+    pub fn range(&self, a: usize) -> std::ops::Range<usize> {
+        let s = a * self.cap;
+        s..s + self.count[a] as usize
+    }
+
+    /// Recompute r_ab and F_ab of the listed pairs for moved particles
+    /// (pairs beyond the support get F = 0 exactly).
+    pub fn refresh<K: crate::kernel::Kernel>(&mut self, k: &K, grid: &Grid, x: &[f64], z: &[f64]) {
+        use rayon::prelude::*;
+        let cap = self.cap;
+        let count = &self.count;
+        let idx = &self.idx;
+        self.dx
+            .par_chunks_mut(cap)
+            .zip(self.dz.par_chunks_mut(cap))
+            .zip(self.f.par_chunks_mut(cap))
+            .enumerate()
+            .with_min_len(64)
+            .for_each(|(a, ((ddx, ddz), ff))| {
+                let m = count[a] as usize;
+                let (xa, za) = (x[a], z[a]);
+                let ib = &idx[a * cap..a * cap + m];
+                for j in 0..m {
+                    let b = ib[j] as usize;
+                    let dx = grid.dx(xa, x[b]);
+                    let dz = za - z[b];
+                    ddx[j] = dx;
+                    ddz[j] = dz;
+                    ff[j] = k.f((dx * dx + dz * dz).sqrt());
+                }
+            });
+    }
+
+    /// Build from the grid (which must be built for these positions), with
+    /// all pairs closer than the grid's search radius (support + skin).
+    /// `cap_hint` slots per particle; grows (and rebuilds) on overflow.
+    pub fn build<K: crate::kernel::Kernel>(
+        &mut self,
+        k: &K,
+        grid: &Grid,
+        x: &[f64],
+        z: &[f64],
+        cap_hint: usize,
+    ) {
+        use rayon::prelude::*;
+        let n = x.len();
+        if self.cap < cap_hint {
+            self.cap = cap_hint;
+        }
+        loop {
+            let cap = self.cap;
+            self.count.resize(n, 0);
+            self.idx.resize(n * cap, 0);
+            self.dx.resize(n * cap, 0.0);
+            self.dz.resize(n * cap, 0.0);
+            self.f.resize(n * cap, 0.0);
+            let overflow = std::sync::atomic::AtomicBool::new(false);
+            self.count
+                .par_iter_mut()
+                .zip(self.idx.par_chunks_mut(cap))
+                .zip(self.dx.par_chunks_mut(cap))
+                .zip(self.dz.par_chunks_mut(cap))
+                .zip(self.f.par_chunks_mut(cap))
+                .enumerate()
+                .with_min_len(64)
+                .for_each(|(a, ((((cnt, idx), ddx), ddz), ff))| {
+                    let m = grid.candidates(a, x, z, idx, ddx, ddz);
+                    if m > cap {
+                        overflow.store(true, std::sync::atomic::Ordering::Relaxed);
+                        *cnt = 0;
+                        return;
+                    }
+                    for j in 0..m {
+                        let r = (ddx[j] * ddx[j] + ddz[j] * ddz[j]).sqrt();
+                        ff[j] = k.f(r);
+                    }
+                    *cnt = m as u32;
+                });
+            if !overflow.load(std::sync::atomic::Ordering::Relaxed) {
+                return;
+            }
+            self.cap = self.cap * 3 / 2 + 8;
+        }
+    }
+}
+
+impl Grid {
+    /// Write the neighbours of a (within the support, b ≠ a) into the
+    /// slices, in the fixed cell order; returns their number, or
+    /// `slots.len() + 1` if they do not fit.
+    #[inline(always)]
+    fn candidates(
+        &self,
+        a: usize,
+        x: &[f64],
+        z: &[f64],
+        idx: &mut [u32],
+        ddx: &mut [f64],
+        ddz: &mut [f64],
+    ) -> usize {
+        let cap = idx.len();
+        let (xa, za) = (x[a], z[a]);
+        let (ix, iz) = self.cell_coords(xa, za);
+        let (cols, nc) = self.cols[ix];
+        let z_lo = iz.saturating_sub(1);
+        let z_hi = (iz + 1).min(self.ncz - 1);
+        let mut m = 0usize;
+        for row in z_lo..=z_hi {
+            for &col in &cols[..nc] {
+                let c = row * self.ncx + col;
+                let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
+                for &b in &self.sorted[s..e] {
+                    let bi = b as usize;
+                    let dx = self.dx(xa, x[bi]);
+                    let dz = za - z[bi];
+                    let r2 = dx * dx + dz * dz;
+                    if m == cap {
+                        // one more accepted neighbour would overflow
+                        if r2 < self.support2 && r2 > 0.0 && bi != a {
+                            return cap + 1;
+                        }
+                        continue;
+                    }
+                    idx[m] = b;
+                    ddx[m] = dx;
+                    ddz[m] = dz;
+                    m += (r2 < self.support2 && r2 > 0.0 && bi != a) as usize;
+                }
+            }
+        }
+        m
+    }
+}
+
+#[cfg(test)]
+mod list_tests {
+    use super::*;
+    use crate::kernel::{Kernel, WendlandC2};
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn list_equals_grid_walk_and_grows() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let l = 0.1;
+        let n = 2000;
+        let x: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..l)).collect();
+        let z: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..0.05)).collect();
+        let k = WendlandC2::new(0.004);
+        let mut g = Grid::new(l, -0.01, 0.06, k.support());
+        g.build(&x, &z);
+        let mut nl = NeighbourList::default();
+        nl.build(&k, &g, &x, &z, 4); // far too small: must grow
+        for a in 0..n {
+            let mut want = Vec::new();
+            g.for_each_neighbour(a, &x, &z, |b, dx, _, r| want.push((b, dx, k.f(r))));
+            let got: Vec<(usize, f64, f64)> = nl
+                .range(a)
+                .map(|j| (nl.idx[j] as usize, nl.dx[j], nl.f[j]))
+                .collect();
+            assert_eq!(got, want);
         }
     }
 }

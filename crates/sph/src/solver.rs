@@ -12,12 +12,14 @@
 //! first evaluation of a step, so they reuse its fields.
 
 use physics::{Case, KernelKind, PressureGradient};
+use std::time::Instant;
+
 use serde::{Deserialize, Serialize};
 
 use crate::averaging::{BinAccumulator, PlaneAccumulator, Sample, WindowAccumulator};
 use crate::forces::{self, Fields, Params};
 use crate::kernel::{CubicSpline, Kernel, WendlandC2};
-use crate::neighbours::Grid;
+use crate::neighbours::{Grid, NeighbourList};
 use crate::particles::{Kind, Lattice, Particles};
 use crate::timestep::{self, DtLimit};
 
@@ -42,12 +44,36 @@ pub struct Solver {
     pub limit: DtLimit,
     /// Fields of the last evaluation.
     pub fields: Fields,
+    /// Stage timings.
+    pub timings: Timings,
     /// Thread pool for the parallel passes (`None` = rayon's global pool).
     pub pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     grid: Grid,
+    nl: NeighbourList,
+    cap_hint: usize,
     saved: [Vec<f64>; 5],
     order: Vec<u32>,
     scratch: Vec<f64>,
+}
+
+/// Verlet skin of the neighbour lists, as a fraction of the support 2h:
+/// the list built at the start of a step is reused (with fresh distances)
+/// by the corrector unless particles may have moved closer than this.
+pub const SKIN: f64 = 0.05;
+
+/// Wall time spent per stage (s), accumulated over steps.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Cell sort, permute and grid builds.
+    pub neighbours: f64,
+    /// Wall pass (Adami extrapolation / views).
+    pub wall: f64,
+    /// Pass A (continuity, δ-SPH, gradients, closure).
+    pub pass_a: f64,
+    /// Pass B (momentum).
+    pub pass_b: f64,
+    /// Integration, shifting, time step, samples.
+    pub update: f64,
 }
 
 /// Diagnostics of one state.
@@ -79,7 +105,7 @@ impl Solver {
         step: u64,
     ) -> Solver {
         let prm = Params::of(case);
-        let support = 2.0 * prm.h;
+        let support = 2.0 * prm.h * (1.0 + SKIN);
         let hh = prm.depth - prm.bed;
         let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
         let grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
@@ -94,7 +120,15 @@ impl Solver {
             limit: DtLimit::Cfl,
             fields: Fields::default(),
             pool: None,
+            timings: Timings::default(),
             grid,
+            nl: NeighbourList::default(),
+            cap_hint: {
+                let s = 2.0 * prm.h * (1.0 + SKIN);
+                (1.5 * std::f64::consts::PI * s * s / (lattice.dx * lattice.dz.min(lattice.dx)))
+                    .ceil() as usize
+                    + 8
+            },
             saved: Default::default(),
             order: Vec::new(),
             scratch: Vec::new(),
@@ -120,48 +154,70 @@ impl Solver {
 
     /// Evaluate every field for the current positions (rebuilds the grid).
     pub fn evaluate(&mut self) {
+        self.evaluate_with(true);
+    }
+
+    /// Evaluate; `rebuild = false` reuses the neighbour list (fresh distances).
+    fn evaluate_with(&mut self, rebuild: bool) {
         match self.pool.clone() {
-            Some(pool) => pool.install(|| self.evaluate_here()),
-            None => self.evaluate_here(),
+            Some(pool) => pool.install(|| self.evaluate_here(rebuild)),
+            None => self.evaluate_here(rebuild),
         }
     }
 
-    fn evaluate_here(&mut self) {
-        self.grid.build(&self.parts.x, &self.parts.z);
+    fn evaluate_here(&mut self, rebuild: bool) {
         match self.kernel {
-            KernelKind::Cubic => self.evaluate_k(CubicSpline::new(self.prm.h)),
-            KernelKind::Wendland => self.evaluate_k(WendlandC2::new(self.prm.h)),
+            KernelKind::Cubic => self.evaluate_k(CubicSpline::new(self.prm.h), rebuild),
+            KernelKind::Wendland => self.evaluate_k(WendlandC2::new(self.prm.h), rebuild),
         }
     }
 
-    fn evaluate_k<K: Kernel>(&mut self, k: K) {
+    fn evaluate_k<K: Kernel>(&mut self, k: K, rebuild: bool) {
+        let tn = Instant::now();
+        if rebuild {
+            self.grid.build(&self.parts.x, &self.parts.z);
+            self.nl
+                .build(&k, &self.grid, &self.parts.x, &self.parts.z, self.cap_hint);
+        } else {
+            self.nl
+                .refresh(&k, &self.grid, &self.parts.x, &self.parts.z);
+        }
         let f = &mut self.fields;
-        forces::pass_wall(k, &self.prm, &self.grid, &self.parts, &mut f.view);
+        let t0 = Instant::now();
+        self.timings.neighbours += (t0 - tn).as_secs_f64();
+        forces::pass_wall(k, &self.prm, &self.nl, &self.parts, &mut f.view);
+        let t1 = Instant::now();
         forces::pass_a(
-            k,
             &self.prm,
-            &self.grid,
+            &self.nl,
             &self.parts,
             &f.view,
             &mut f.a,
             &mut f.stress,
         );
+        let t2 = Instant::now();
         forces::pass_b(
-            k,
             &self.prm,
-            &self.grid,
+            &self.nl,
             &self.parts,
             &f.view,
             &f.stress,
             &mut f.acc,
         );
+        let t3 = Instant::now();
+        self.timings.wall += (t1 - t0).as_secs_f64();
+        self.timings.pass_a += (t2 - t1).as_secs_f64();
+        self.timings.pass_b += (t3 - t2).as_secs_f64();
     }
 
     /// One predictor–corrector step. `sample` is called on φ^n after the
     /// first evaluation (fields valid), before anything moves.
     pub fn step(&mut self, sample: &mut dyn FnMut(&Solver)) {
+        let t0 = Instant::now();
         self.sort();
+        self.timings.neighbours += t0.elapsed().as_secs_f64();
         self.evaluate();
+        let t1 = Instant::now();
         sample(self);
         let (dt, limit) = timestep::dt(&self.prm, &self.parts, &self.fields);
         self.dt = dt;
@@ -175,8 +231,22 @@ impl Solver {
         let half = 0.5 * dt;
         let l = self.prm.length;
         // predictor
+        // can a pair have come closer than the skin during the half step?
+        let (mut vmax, mut amax): (f64, f64) = (0.0, 0.0);
+        for a in 0..n {
+            if self.parts.kind[a] == Kind::Fluid {
+                let p = &self.parts;
+                vmax = vmax.max(p.u[a].abs().max(p.w[a].abs()));
+                let ac = self.fields.acc[a];
+                amax = amax.max(ac[0].abs().max(ac[1].abs()));
+            }
+        }
+        let travel = 2.0 * std::f64::consts::SQRT_2 * (vmax + amax * half) * half;
+        let reuse = travel < 0.5 * SKIN * 2.0 * self.prm.h;
         self.advance(half, false);
-        self.evaluate();
+        self.timings.update += t1.elapsed().as_secs_f64();
+        self.evaluate_with(!reuse);
+        let t2 = Instant::now();
         // corrector, then φ^{n+1} = 2 φ^{n+½} − φ^n
         self.advance(half, true);
         let p = &mut self.parts;
@@ -195,6 +265,7 @@ impl Solver {
         }
         self.t += dt;
         self.step += 1;
+        self.timings.update += t2.elapsed().as_secs_f64();
     }
 
     /// φ = φ^n + τ R(current fields); `corrector` uses the velocity at
@@ -321,15 +392,9 @@ impl Solver {
     /// current): for every pair with a above and b below plane z_k,
     /// τ_k += −m_a f_ab,x / L by kind.
     pub fn accumulate_planes(&self, planes: &mut PlaneAccumulator) {
-        match self.kernel {
-            KernelKind::Cubic => self.planes_k(CubicSpline::new(self.prm.h), planes),
-            KernelKind::Wendland => self.planes_k(WendlandC2::new(self.prm.h), planes),
-        }
-    }
-
-    fn planes_k<K: Kernel>(&self, k: K, planes: &mut PlaneAccumulator) {
         let p = &self.parts;
         let f = &self.fields;
+        let nl = &self.nl;
         let nz = planes.z.len();
         let z0 = planes.z[0];
         let dz = if nz > 1 {
@@ -345,32 +410,33 @@ impl Solver {
             }
             let za = p.z[a];
             let ma = p.mass[a];
-            self.grid
-                .for_each_neighbour(a, &p.x, &p.z, |b, dx, ddz, r| {
-                    let zb = p.z[b];
-                    if zb >= za {
-                        return;
-                    }
-                    // planes with zb < z_k <= za
-                    let k_lo = (((zb - z0) / dz).floor() + 1.0).max(0.0) as usize;
-                    let k_hi = ((za - z0) / dz).floor();
-                    if k_hi < 0.0 {
-                        return;
-                    }
-                    let k_hi = (k_hi as usize).min(nz - 1);
-                    if k_lo > k_hi {
-                        return;
-                    }
-                    let pf =
-                        forces::pair_force(&k, &self.prm, p, &f.view, &f.stress, a, b, dx, ddz, r);
-                    let c = -ma * il;
-                    let t = if turbulent { pf.turbulent[0] } else { 0.0 };
-                    for s in &mut planes.sums[k_lo..=k_hi] {
-                        s[0] += c * pf.pressure[0];
-                        s[1] += c * pf.laminar[0];
-                        s[2] += c * t;
-                    }
-                });
+            for j in nl.range(a) {
+                let b = nl.idx[j] as usize;
+                let zb = p.z[b];
+                if zb >= za {
+                    continue;
+                }
+                // planes with zb < z_k <= za
+                let k_lo = (((zb - z0) / dz).floor() + 1.0).max(0.0) as usize;
+                let k_hi = ((za - z0) / dz).floor();
+                if k_hi < 0.0 {
+                    continue;
+                }
+                let k_hi = (k_hi as usize).min(nz - 1);
+                if k_lo > k_hi {
+                    continue;
+                }
+                let pf = forces::pair_force(
+                    &self.prm, p, &f.view, &f.stress, a, b, nl.dx[j], nl.dz[j], nl.f[j],
+                );
+                let c = -ma * il;
+                let t = if turbulent { pf.turbulent[0] } else { 0.0 };
+                for s in &mut planes.sums[k_lo..=k_hi] {
+                    s[0] += c * pf.pressure[0];
+                    s[1] += c * pf.laminar[0];
+                    s[2] += c * t;
+                }
+            }
         }
         planes.samples += 1;
     }

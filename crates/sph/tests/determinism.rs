@@ -1,0 +1,43 @@
+//! Results are bit-identical for 1 and 2 threads.
+
+use std::sync::Arc;
+
+use physics::Case;
+
+fn state(threads: usize, case: &Case) -> sph::particles::Particles {
+    let mut s = sph::Solver::new(case, &|z| 0.3 * (z + 0.008).max(0.0) / 0.058);
+    s.pool = Some(Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap(),
+    ));
+    for _ in 0..300 {
+        s.step(&mut |_| {});
+    }
+    s.parts
+}
+
+#[test]
+fn one_and_two_threads_bitwise_equal() {
+    for model in ["mixing-length", "sps"] {
+        let case = Case::paper()
+            .with_overrides(&[
+                "sph.particle_spacing=0.004",
+                &format!("turbulence.model={model}"),
+                "sph.shifting=2",
+                "sph.init=rest",
+            ])
+            .unwrap();
+        let a = state(1, &case);
+        let b = state(2, &case);
+        assert_eq!(a.x.len(), b.x.len());
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.x), bits(&b.x), "{model}: x differs");
+        assert_eq!(bits(&a.z), bits(&b.z));
+        assert_eq!(bits(&a.u), bits(&b.u));
+        assert_eq!(bits(&a.w), bits(&b.w));
+        assert_eq!(bits(&a.rho), bits(&b.rho));
+        assert_eq!(a.id, b.id);
+    }
+}
