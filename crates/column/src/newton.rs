@@ -71,7 +71,8 @@ pub(crate) fn solve(
     };
     let mut history = vec![res];
     for it in 0..MAX_ITERATIONS {
-        if res <= tolerance || res <= sys.norm_floor(u) {
+        // the round-off floor is only worth computing close to convergence
+        if res <= tolerance || (res < 1e-6 && res <= sys.norm_floor(u)) {
             return Ok(NewtonReport {
                 iterations: it,
                 residual: res,

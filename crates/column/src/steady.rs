@@ -315,37 +315,46 @@ fn nested_guess(case: &Case, grid: &Grid) -> (Vec<f64>, usize) {
     let Ok(mut sys) = System::new(case, coarse) else {
         return (initial_guess(case, grid), 0);
     };
-    let tol = case.column.tolerance.max(1e-8);
+    // the coarse solution only seeds the fine one: 1e-6 is far below its
+    // discretisation error
+    let tol = case.column.tolerance.max(1e-6);
     match newton::solve(&mut sys, &mut u, None, tol) {
         Ok(rep) => {
             let c = sys.grid();
             let us = surface_velocity(case, c, &u);
-            let out = grid
-                .centres
-                .iter()
-                .map(|&z| interpolate_cells(c, &u, us, z))
-                .collect();
+            let out = interpolate_cells(c, &u, us, &grid.centres);
             (out, it0 + rep.iterations)
         }
         Err(_) => (initial_guess(case, grid), 0),
     }
 }
 
-/// u(z) from cell values: linear between centres, 0 at the bed, `u_top` at H.
-fn interpolate_cells(grid: &Grid, u: &[f64], u_top: f64, z: f64) -> f64 {
-    let c = &grid.centres;
-    let n = c.len();
-    if z <= c[0] {
-        let t = (z - grid.bottom()) / (c[0] - grid.bottom());
-        return t.max(0.0) * u[0];
-    }
-    if z >= c[n - 1] {
-        let t = (z - c[n - 1]) / (grid.top() - c[n - 1]);
-        return u[n - 1] + t.min(1.0) * (u_top - u[n - 1]);
-    }
-    let k = c.partition_point(|&x| x <= z).clamp(1, n - 1);
-    let t = (z - c[k - 1]) / (c[k] - c[k - 1]);
-    u[k - 1] + t * (u[k] - u[k - 1])
+/// u at the increasing heights `zs` from cell values: linear between
+/// centres, 0 at the bed, `u_top` at H (one merged sweep).
+fn interpolate_cells(grid: &Grid, u: &[f64], u_top: f64, zs: &[f64]) -> Vec<f64> {
+    let n = grid.cells();
+    // nodes: bed, centres, surface
+    let node = |k: usize| -> (f64, f64) {
+        if k == 0 {
+            (grid.bottom(), 0.0)
+        } else if k <= n {
+            (grid.centres[k - 1], u[k - 1])
+        } else {
+            (grid.top(), u_top)
+        }
+    };
+    let mut k = 1;
+    zs.iter()
+        .map(|&z| {
+            while k < n + 1 && node(k).0 < z {
+                k += 1;
+            }
+            let (z0, u0) = node(k - 1);
+            let (z1, u1) = node(k);
+            let t = ((z - z0) / (z1 - z0)).clamp(0.0, 1.0);
+            u0 + t * (u1 - u0)
+        })
+        .collect()
 }
 
 pub(crate) fn finish(case: &Case, grid: Grid, u: Vec<f64>, report: NewtonReport) -> Steady {
@@ -478,8 +487,9 @@ fn summarise(
 
 /// Points used by the log-law fit.
 const FIT_POINTS: usize = 24;
-/// Golden-section steps of the displacement search (bracket width × 0.618^k).
-const GOLDEN_STEPS: usize = 36;
+/// Golden-section steps of the displacement search (bracket width × 0.618^k),
+/// followed by one parabolic-vertex step.
+const GOLDEN_STEPS: usize = 24;
 
 /// Least-squares fit of u = A ln(z − d) + B over the cell centres between
 /// the drag-zone top (or z_b + 0.05 H') and z_b + 0.8 H', with d found by a
@@ -551,7 +561,19 @@ pub fn fit_log_law(case: &Case, grid: &Grid, u: &[f64], u_star_datum: f64) -> Op
             f2 = obj(x2);
         }
     }
-    let d = z_from - (0.5 * (lo + hi)).exp();
+    // parabolic vertex through the final golden-section points
+    let (xa, xb) = (x1.min(x2), x1.max(x2));
+    let (fa, fb) = if x1 < x2 { (f1, f2) } else { (f2, f1) };
+    let xm = 0.5 * (xa + xb);
+    let fm = obj(xm);
+    let h = 0.5 * (xb - xa);
+    let curv = fa - 2.0 * fm + fb;
+    let s_best = if curv > 0.0 && h > 0.0 {
+        (xm + 0.5 * h * (fa - fb) / curv).clamp(lo, hi)
+    } else {
+        xm
+    };
+    let d = z_from - s_best.exp();
     let (a, b, sse) = fit(d);
     let mean = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
     if !(a > 0.0) || !a.is_finite() || !b.is_finite() || mean <= 0.0 {

@@ -82,8 +82,9 @@ fn laminar_surface_velocity_exact() {
 }
 
 /// Above the drag zone the face fluxes equal ρ g S0 (H − z) to within the
-/// force imbalance allowed by the Newton tolerance: |τ − τ_lin| ≤ Σ|R_i| ρ
-/// ≤ tolerance · τ_b, plus round-off. Bound: 1e-9 τ_b for tolerance 1e-10.
+/// force imbalance allowed by the Newton tolerance: the flux through face k
+/// is the sum of the sources above it minus the residuals there, so
+/// |τ − τ_lin| ≤ ρ Σ|R_i| ≤ tolerance · τ_b (plus round-off, 1e-12 τ_b).
 #[test]
 fn total_stress_matches_linear_law() {
     for sets in [
@@ -101,7 +102,7 @@ fn total_stress_matches_linear_law() {
                 let lin = case.linear_shear_stress(z);
                 let e = (s.profile.tau_total[k] - lin).abs() / tau_b;
                 assert!(
-                    e < 1e-9,
+                    e <= case.column.tolerance + 1e-12,
                     "{sets:?} z = {z}: {} vs {lin}",
                     s.profile.tau_total[k]
                 );
