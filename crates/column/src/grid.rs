@@ -160,7 +160,7 @@ mod tests {
         let g = Grid::stretched(-0.008, Some(0.004), 0.05, 300, 2.0);
         assert_eq!(g.cells(), 300);
         assert!(g.faces.windows(2).all(|w| w[1] > w[0]));
-        assert!(g.faces.iter().any(|&z| z == 0.004));
+        assert!(g.faces.contains(&0.004));
         assert_eq!(g.bottom(), -0.008);
         assert_eq!(g.top(), 0.05);
         // clustered: the bed cell is smaller than the mean cell

@@ -169,10 +169,10 @@ pub(crate) fn surface_velocity(case: &Case, grid: &Grid, u: &[f64]) -> f64 {
 const GAUSS8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
     (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
-    (-0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
-    (-0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
-    (0.183_434_642_495_649_8, 0.362_683_783_378_362_0),
-    (0.525_532_409_916_329_0, 0.313_706_645_877_887_3),
+    (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
+    (-0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.183_434_642_495_649_8, 0.362_683_783_378_362),
+    (0.525_532_409_916_329, 0.313_706_645_877_887_3),
     (0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
     (0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
 ];
@@ -374,6 +374,7 @@ pub(crate) fn finish(case: &Case, grid: Grid, u: Vec<f64>, report: NewtonReport)
 /// bed, capped in the drag zone by the velocity at which the drag alone
 /// carries the whole driving force, f_d R_k u_d² = g S0 (H − z_b). Above the
 /// drag zone this is the log law of the closure.
+#[allow(clippy::needless_range_loop)] // faces and centres by cell index
 pub fn initial_guess(case: &Case, grid: &Grid) -> Vec<f64> {
     let gs = case.flow.gravity * case.flow.slope;
     let nu = case.flow.viscosity;
@@ -408,6 +409,7 @@ pub fn initial_guess(case: &Case, grid: &Grid) -> Vec<f64> {
 
 /// ∫_a^b u dz (m²/s) with the piecewise-linear reconstruction of each cell
 /// (exactly u_i Δz_i for whole cells).
+#[allow(clippy::needless_range_loop)] // cells and their neighbours by index
 pub(crate) fn integrate(grid: &Grid, u: &[f64], a: f64, b: f64) -> f64 {
     let n = grid.cells();
     let mut s = 0.0;
@@ -576,7 +578,7 @@ pub fn fit_log_law(case: &Case, grid: &Grid, u: &[f64], u_star_datum: f64) -> Op
     let d = z_from - s_best.exp();
     let (a, b, sse) = fit(d);
     let mean = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
-    if !(a > 0.0) || !a.is_finite() || !b.is_finite() || mean <= 0.0 {
+    if a.is_nan() || a <= 0.0 || !a.is_finite() || !b.is_finite() || mean <= 0.0 {
         return None;
     }
     Some(LogLaw {

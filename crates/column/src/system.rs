@@ -245,6 +245,7 @@ impl System {
     /// Assemble −J (2.5) at `u`, with the mass term `mass_over_dt` =
     /// 1/(θ Δt) (0 for steady) and the whole matrix scaled by `theta`,
     /// factorise it, and solve (−J) δ = r in place (`r` becomes δ).
+    #[allow(clippy::needless_range_loop)] // CSC columns and cells by index
     pub fn newton_step(
         &mut self,
         u: &[f64],
@@ -314,6 +315,7 @@ mod tests {
     /// The analytic Jacobian matches a central finite difference of the
     /// residual, and the LDLᵀ solve satisfies (−J) δ = r.
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn jacobian_matches_finite_difference_and_solve_is_exact() {
         let case = Case::paper()
             .with_overrides(&["column.cells=12", "column.stretching=1.5"])

@@ -199,6 +199,7 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
     }];
     let mut snapshots = vec![(0.0, u.clone())];
     let mut stride = 1usize;
+    let mut since_snapshot = 0usize;
     let mut u_old = u.clone();
     let mut u_older = u.clone();
     let mut r_old = vec![0.0; n];
@@ -252,7 +253,9 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
             u_surface: steady::surface_velocity(case, &grid, &u),
         });
         done = within(q) && t >= opts.t_min - 1e-12 * dt;
-        if step % stride == 0 || done {
+        since_snapshot += 1;
+        if since_snapshot >= stride || done {
+            since_snapshot = 0;
             snapshots.push((t, u.clone()));
             if snapshots.len() * n > SNAPSHOT_BUDGET {
                 let last = snapshots.len() - 1;
