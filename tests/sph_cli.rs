@@ -1,0 +1,112 @@
+//! `roughbed sph` end to end: a short run writes every output file, resume
+//! continues it, and a blow-up exits with code 3.
+
+use std::process::Command;
+
+fn roughbed() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_roughbed"))
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("roughbed-sph-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn short_run_writes_outputs_and_resumes() {
+    let out = tmp("run");
+    let st = roughbed()
+        .args([
+            "sph",
+            "--set",
+            "sph.particle_spacing=0.004",
+            "--set",
+            "sph.average_from=0.02",
+            "--init",
+            "rest",
+            "--t-end",
+            "0.05",
+            "--vtk-every",
+            "0.025",
+            "-q",
+            "--out",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    for f in [
+        "profile.csv",
+        "planeflux.csv",
+        "history.csv",
+        "windows.csv",
+        "summary.json",
+        "checkpoint.bin",
+        "vtk/particles_00000.vtk",
+        "vtk/particles_00001.vtk",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let prof = std::fs::read_to_string(out.join("profile.csv")).unwrap();
+    assert!(prof.starts_with("z_m,z_mean_m,u_m_s"));
+    let vtk = std::fs::read_to_string(out.join("vtk/particles_00001.vtk")).unwrap();
+    assert!(vtk.starts_with("# vtk DataFile Version 3.0") && vtk.contains("POINTS 950 double"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["stats"]["fluid_particles"], 750);
+    let st = roughbed()
+        .args([
+            "sph",
+            "--set",
+            "sph.particle_spacing=0.004",
+            "--set",
+            "sph.average_from=0.02",
+            "--init",
+            "rest",
+            "--t-end",
+            "0.06",
+            "-q",
+            "--resume",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let s2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(s2["stats"]["t"].as_f64().unwrap() >= 0.06);
+    assert!(s2["stats"]["steps"].as_u64().unwrap() < s2["stats"]["total_steps"].as_u64().unwrap());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn blow_up_exits_3_naming_step_and_particle() {
+    let out = tmp("blow");
+    let o = roughbed()
+        .args([
+            "sph",
+            "--set",
+            "sph.particle_spacing=0.004",
+            "--set",
+            "sph.cfl=1.0",
+            "--set",
+            "sph.density_diffusion=0",
+            "--init",
+            "rest",
+            "--t-end",
+            "0.5",
+            "-q",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("blow-up at step") && err.contains("particle"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
