@@ -5,10 +5,7 @@ use physics::Case;
 use super::{InputError, Verbosity};
 
 /// The bundled case files (`cases/*.toml`), compiled into the binary.
-pub const BUNDLED: &[(&str, &str)] = &[
-    ("kazemi2017", physics::PAPER_CASE_TOML),
-    ("laminar", include_str!("../../cases/laminar.toml")),
-];
+pub const BUNDLED: &[(&str, &str)] = physics::BUNDLED_CASES;
 
 const EXAMPLES: &str = "\
 Examples:

@@ -90,11 +90,32 @@ impl CaseArgs {
     pub fn load(&self) -> anyhow::Result<Case> {
         let sets: Vec<&str> = self.set.iter().map(String::as_str).collect();
         let case = match &self.case {
+            // A bundled case name (`roughbed column laminar`) when no such file exists.
+            Some(p) if !p.exists() && bundled(p).is_some() => {
+                let (name, text) = bundled(p).expect("checked");
+                Case::from_toml(text, &format!("bundled case {name}"), &sets)?
+            }
             Some(p) => Case::from_file(p, &sets)?,
             None => Case::from_toml(physics::PAPER_CASE_TOML, "embedded paper case", &sets)?,
         };
         Ok(case)
     }
+
+    /// As [`CaseArgs::load`], plus the SPH-only consistency checks.
+    pub fn load_for_sph(&self) -> anyhow::Result<Case> {
+        let case = self.load()?;
+        case.check_sph()?;
+        Ok(case)
+    }
+}
+
+/// The bundled case whose name is `p` (a bare name, no directory or extension).
+fn bundled(p: &Path) -> Option<(&'static str, &'static str)> {
+    let s = p.to_str()?;
+    physics::BUNDLED_CASES
+        .iter()
+        .find(|(name, _)| *name == s)
+        .copied()
 }
 
 /// Output directory: `--out DIR` or `out/<command>-<case>`, created if missing.

@@ -29,6 +29,13 @@ use crate::closures::{Closure, Drag};
 /// The paper case (Kazemi et al., Table 2), compiled into the binary.
 pub const PAPER_CASE_TOML: &str = include_str!("../../../cases/kazemi2017.toml");
 
+/// The bundled cases (`cases/*.toml`) by name, compiled into the binary; the
+/// first is the default.
+pub const BUNDLED_CASES: &[(&str, &str)] = &[
+    ("kazemi2017", PAPER_CASE_TOML),
+    ("laminar", include_str!("../../../cases/laminar.toml")),
+];
+
 /// Error in a case definition. The message names location, key, value and
 /// the allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -329,6 +336,60 @@ impl Case {
         ((2.0 * self.sph.smoothing_ratio - 1e-9).ceil() as usize).max(3)
     }
 
+    /// Consistency checks that only matter to the SPH model (the column
+    /// model runs cases that fail them): at least 10 particles over the
+    /// column, a domain length that is a whole number (>= 4) of spacings and
+    /// at least twice the kernel support.
+    pub fn check_sph(&self) -> Result<(), CaseError> {
+        let sph = &self.sph;
+        let height = self.column_height();
+        let invalid = |key: &str, value: f64, allowed: String| CaseError::Invalid {
+            origin: format!("case `{}`", self.name),
+            key: key.into(),
+            value: value.to_string(),
+            allowed,
+        };
+        if height / sph.particle_spacing < 10.0 - 1e-9 {
+            return Err(invalid(
+                "sph.particle_spacing",
+                sph.particle_spacing,
+                format!(
+                    "out of range: at least 10 particles over flow.depth - bed.level = {height} m \
+                     are needed, i.e. sph.particle_spacing <= {} m",
+                    height / 10.0
+                ),
+            ));
+        }
+        let cells_in_length = sph.length / sph.particle_spacing;
+        if (cells_in_length - cells_in_length.round()).abs() > 1e-6 * cells_in_length
+            || cells_in_length.round() < 4.0
+        {
+            return Err(invalid(
+                "sph.length",
+                sph.length,
+                format!(
+                    "must be a whole number (>= 4) of sph.particle_spacing = {} m; \
+                     nearest allowed: {} m",
+                    sph.particle_spacing,
+                    cells_in_length.round().max(4.0) * sph.particle_spacing
+                ),
+            ));
+        }
+        let support = 2.0 * self.smoothing_length();
+        if sph.length < 2.0 * support {
+            return Err(invalid(
+                "sph.length",
+                sph.length,
+                format!(
+                    "must be at least twice the kernel support 2h = {support} m, \
+                     i.e. >= {} m",
+                    2.0 * support
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     fn from_table(t: &Table, origins: &Origins) -> Result<Case, CaseError> {
         let r = Reader { t, origins };
         use Bound::*;
@@ -378,12 +439,7 @@ impl Case {
             tolerance: r.num("column.tolerance", Open(0.0), Closed(1e-2), "-")?,
         };
         let sph = SphSettings {
-            particle_spacing: r.num(
-                "sph.particle_spacing",
-                Open(0.0),
-                Closed(height / 10.0),
-                "m (at least 10 particles over flow.depth - bed.level)",
-            )?,
+            particle_spacing: r.num("sph.particle_spacing", Open(0.0), Closed(10.0), "m")?,
             kernel: r.choice("sph.kernel")?,
             smoothing_ratio: r.num("sph.smoothing_ratio", Closed(1.0), Closed(3.0), "-")?,
             sound_speed: r.num("sph.sound_speed", Open(0.0), Closed(1e4), "m/s")?,
@@ -400,31 +456,6 @@ impl Case {
             sample_every: r.num("sph.sample_every", Open(0.0), Closed(1e3), "s")?,
             checkpoint_every: r.num("sph.checkpoint_every", Open(0.0), Closed(1e5), "s")?,
         };
-        let cells_in_length = sph.length / sph.particle_spacing;
-        if (cells_in_length - cells_in_length.round()).abs() > 1e-6 * cells_in_length
-            || cells_in_length.round() < 4.0
-        {
-            return Err(r.invalid(
-                "sph.length",
-                format!(
-                    "must be a whole number (>= 4) of sph.particle_spacing = {} m; \
-                     nearest allowed: {} m",
-                    sph.particle_spacing,
-                    cells_in_length.round().max(4.0) * sph.particle_spacing
-                ),
-            ));
-        }
-        let support = 2.0 * sph.smoothing_ratio * sph.particle_spacing;
-        if sph.length < 2.0 * support {
-            return Err(r.invalid(
-                "sph.length",
-                format!(
-                    "must be at least twice the kernel support 2h = {support} m, \
-                     i.e. >= {} m",
-                    2.0 * support
-                ),
-            ));
-        }
         if sph.average_from >= sph.t_end {
             return Err(r.invalid(
                 "sph.average_from",
@@ -866,7 +897,10 @@ mod tests {
 
     #[test]
     fn length_must_be_whole_number_of_spacings() {
-        let m = err(&["sph.length=0.2003"]);
+        let c = Case::paper()
+            .with_overrides(&["sph.length=0.2003"])
+            .unwrap();
+        let m = c.check_sph().unwrap_err().to_string();
         assert!(
             m.contains("sph.length") && m.contains("whole number"),
             "{m}"
@@ -875,7 +909,10 @@ mod tests {
 
     #[test]
     fn too_coarse_particles_rejected() {
-        let m = err(&["sph.particle_spacing=0.01"]);
+        let c = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.01"])
+            .unwrap();
+        let m = c.check_sph().unwrap_err().to_string();
         assert!(m.contains("at least 10 particles"), "{m}");
     }
 

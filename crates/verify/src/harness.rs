@@ -234,6 +234,7 @@ pub fn cross_check(
     reference: &Reference,
     progress: &mut dyn FnMut(&str, &sph::Progress),
 ) -> Result<RunResult, HarnessError> {
+    plan.case.check_sph()?;
     let mut case = plan.case.clone();
     case.sph.average_from = plan.average_from;
     case.sph.t_end = plan.t_end;
