@@ -74,7 +74,7 @@ struct Summary<'a> {
 }
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
-    let mut case = args.case.load()?;
+    let mut case = args.case.load_for_sph()?;
     let mut sets = Vec::new();
     if let Some(i) = &args.init {
         if i != "rest" && i != "column" {
