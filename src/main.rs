@@ -2,7 +2,7 @@
 //! [`physics::Case`] and calls the solver crates; no solver knows about the CLI.
 //!
 //! Exit codes: 0 success; 1 I/O or other error; 2 bad input (case file,
-//! `--set`, arguments); 3 numerical failure (Newton or root finder did not
+//! `--set`, arguments, a checkpoint refused on `--resume`); 3 numerical failure (Newton or root finder did not
 //! converge, SPH blow-up); 4 a verification tolerance failed.
 
 mod commands;

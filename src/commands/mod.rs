@@ -61,6 +61,13 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
         if cause.is::<physics::CaseError>() || cause.is::<InputError>() {
             return 2;
         }
+        // a refused checkpoint or bad run options are bad input, a failed
+        // write is I/O; only a blow-up is a numerical failure
+        match cause.downcast_ref::<::sph::SphError>() {
+            Some(::sph::SphError::Checkpoint { .. } | ::sph::SphError::Options(_)) => return 2,
+            Some(::sph::SphError::Io { .. }) => return 1,
+            _ => {}
+        }
         if cause.is::<NumericalError>()
             || cause.is::<::column::ColumnError>()
             || cause.is::<::sph::SphError>()
