@@ -1,1 +1,51 @@
-fn main() {}
+//! One SPH predictor–corrector step (neighbour sort + 2 × (wall, A, B passes)
+//! + update) on the paper case at d_p = 2 mm (L = 0.2 m, ≈ 2900 fluid + wall
+//! particles) and on a 4× longer domain, laminar vs mixing length, 1 vs 2
+//! threads. Throughput is reported in particle-steps (criterion "elements").
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use physics::Case;
+
+fn solver(length: f64, model: &str, kernel: &str, ratio: &str, threads: usize) -> sph::Solver {
+    let case = Case::paper()
+        .with_overrides(&[
+            "sph.particle_spacing=0.002",
+            &format!("sph.length={length}"),
+            &format!("turbulence.model={model}"),
+            &format!("sph.kernel={kernel}"),
+            &format!("sph.smoothing_ratio={ratio}"),
+            "sph.init=rest",
+        ])
+        .unwrap();
+    let mut s = sph::Solver::new(&case, &|z| 0.4 * ((z + 0.008) / 0.058).clamp(0.0, 1.0));
+    s.set_threads(threads);
+    for _ in 0..20 {
+        s.step(&mut |_| {});
+    }
+    s
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sph_step");
+    g.sample_size(10);
+    g.measurement_time(std::time::Duration::from_secs(3));
+    g.warm_up_time(std::time::Duration::from_millis(500));
+    for (kernel, ratio) in [("wendland", "2.0"), ("cubic", "1.3")] {
+        for length in [0.2, 0.8] {
+            for model in ["laminar", "mixing-length"] {
+                for threads in [1, 2] {
+                    let mut s = solver(length, model, kernel, ratio, threads);
+                    g.throughput(Throughput::Elements(s.parts.len() as u64));
+                    let id = format!("{kernel}/L={length}/{model}/{threads}t");
+                    g.bench_function(BenchmarkId::from_parameter(id), |b| {
+                        b.iter(|| s.step(&mut |_| {}))
+                    });
+                }
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -27,6 +27,8 @@ pub struct Snapshot {
     pub t: f64,
     pub step: u64,
     pub k_sample: u64,
+    /// Last time step (s) (recorded in the history rows).
+    pub dt: f64,
     pub parts: Particles,
     pub bins: BinAccumulator,
     pub windows: WindowAccumulator,
@@ -98,6 +100,7 @@ pub fn encode(case: &Case, s: &Snapshot) -> Vec<u8> {
     e.f64(s.t);
     e.u64(s.step);
     e.u64(s.k_sample);
+    e.f64(s.dt);
     let p = &s.parts;
     for v in [&p.x, &p.z, &p.u, &p.w, &p.rho, &p.mass] {
         e.fs(v);
@@ -185,6 +188,7 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
         let t = d.f64()?;
         let step = d.u64()?;
         let k_sample = d.u64()?;
+        let dt = d.f64()?;
         let x = d.fs()?;
         let z = d.fs()?;
         let u = d.fs()?;
@@ -280,6 +284,7 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
             t,
             step,
             k_sample,
+            dt,
             parts,
             bins,
             windows,

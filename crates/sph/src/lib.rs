@@ -236,6 +236,7 @@ impl Loop {
             t: self.solver.t,
             step: self.solver.step,
             k_sample: self.k_sample,
+            dt: self.solver.dt,
             parts: self.solver.parts.clone(),
             bins: self.bins.clone(),
             windows: self.windows.clone(),
@@ -287,8 +288,10 @@ pub fn run(
         let dir = opts.checkpoint_dir.as_ref().unwrap();
         let snap = checkpoint::read(dir, case)?;
         let lattice = particles::Lattice::of(case);
+        let mut solver = Solver::from_parts(case, snap.parts, lattice, snap.t, snap.step);
+        solver.dt = snap.dt;
         Loop {
-            solver: Solver::from_parts(case, snap.parts, lattice, snap.t, snap.step),
+            solver,
             bins: snap.bins,
             windows: snap.windows,
             planes: snap.planes,

@@ -21,25 +21,43 @@ pub struct Grid {
     /// Particle indices sorted by cell (stable: index order within a cell).
     pub sorted: Vec<u32>,
     cell_of: Vec<u32>,
-    /// neighbouring columns of each column (deduplicated when ncx < 3).
-    cols: Vec<([usize; 3], usize)>,
+    /// Neighbouring columns of each column with the x shift that maps
+    /// their particles next to it (deduplicated, shift NaN = use the
+    /// minimum image, when there are too few columns).
+    cols: Vec<([(usize, f64); 2 * REACH + 1], usize)>,
+    /// Sorted order is the identity (cells are contiguous index ranges).
+    identity: bool,
 }
+
+/// Cells are support/REACH wide; the search covers ±REACH cells.
+const REACH: usize = 2;
 
 impl Grid {
     /// Grid over x ∈ [0, L), z ∈ [z_lo, z_hi] with cells of at least
     /// `support` (m), the search radius.
     pub fn new(length: f64, z_lo: f64, z_hi: f64, support: f64) -> Grid {
-        let ncx = ((length / support).floor() as usize).max(1);
+        let cell = support / REACH as f64;
+        let ncx = ((length / cell).floor() as usize).max(1);
         let cell_w = length / ncx as f64;
-        let ncz = (((z_hi - z_lo) / support).ceil() as usize).max(1);
+        let ncz = (((z_hi - z_lo) / cell).ceil() as usize).max(1);
+        let safe = ncx > 2 * REACH;
         let cols = (0..ncx)
             .map(|ix| {
-                let mut c = [0usize; 3];
+                let mut c = [(0usize, f64::NAN); 2 * REACH + 1];
                 let mut n = 0;
-                for d in [ncx - 1, 0, 1] {
-                    let j = (ix + d) % ncx;
-                    if !c[..n].contains(&j) {
-                        c[n] = j;
+                for d in -(REACH as isize)..=REACH as isize {
+                    let j = (ix as isize + d).rem_euclid(ncx as isize) as usize;
+                    let shift = if !safe {
+                        f64::NAN
+                    } else if ix as isize + d < 0 {
+                        -length
+                    } else if ix as isize + d >= ncx as isize {
+                        length
+                    } else {
+                        0.0
+                    };
+                    if !c[..n].iter().any(|e| e.0 == j) {
+                        c[n] = (j, shift);
                         n += 1;
                     }
                 }
@@ -51,13 +69,14 @@ impl Grid {
             ncx,
             ncz,
             cell_w,
-            cell_h: support,
+            cell_h: cell,
             z0: z_lo,
             support2: support * support,
             cell_start: vec![0; ncx * ncz + 1],
             sorted: Vec::new(),
             cell_of: Vec::new(),
             cols,
+            identity: false,
         }
     }
 
@@ -93,6 +112,7 @@ impl Grid {
             self.sorted[*k as usize] = i as u32;
             *k += 1;
         }
+        self.identity = self.sorted.iter().enumerate().all(|(i, &s)| i as u32 == s);
     }
 
     /// Minimum-image x distance x_a − x_b.
@@ -122,10 +142,10 @@ impl Grid {
         let (xa, za) = (x[a], z[a]);
         let (ix, iz) = self.cell_coords(xa, za);
         let (cols, nc) = self.cols[ix];
-        let z_lo = iz.saturating_sub(1);
-        let z_hi = (iz + 1).min(self.ncz - 1);
+        let z_lo = iz.saturating_sub(REACH);
+        let z_hi = (iz + REACH).min(self.ncz - 1);
         for row in z_lo..=z_hi {
-            for &col in &cols[..nc] {
+            for &(col, shift) in &cols[..nc] {
                 let c = row * self.ncx + col;
                 let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
                 for &b in &self.sorted[s..e] {
@@ -133,7 +153,11 @@ impl Grid {
                     if b == a {
                         continue;
                     }
-                    let dx = self.dx(xa, x[b]);
+                    let dx = if shift.is_nan() {
+                        self.dx(xa, x[b])
+                    } else {
+                        xa - (x[b] + shift)
+                    };
                     let dz = za - z[b];
                     let r2 = dx * dx + dz * dz;
                     if r2 < self.support2 && r2 > 0.0 {
@@ -327,29 +351,66 @@ impl Grid {
         let (xa, za) = (x[a], z[a]);
         let (ix, iz) = self.cell_coords(xa, za);
         let (cols, nc) = self.cols[ix];
-        let z_lo = iz.saturating_sub(1);
-        let z_hi = (iz + 1).min(self.ncz - 1);
+        let z_lo = iz.saturating_sub(REACH);
+        let z_hi = (iz + REACH).min(self.ncz - 1);
+        let s2 = self.support2;
         let mut m = 0usize;
         for row in z_lo..=z_hi {
-            for &col in &cols[..nc] {
+            for &(col, shift) in &cols[..nc] {
                 let c = row * self.ncx + col;
                 let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-                for &b in &self.sorted[s..e] {
-                    let bi = b as usize;
-                    let dx = self.dx(xa, x[bi]);
-                    let dz = za - z[bi];
-                    let r2 = dx * dx + dz * dz;
-                    if m == cap {
-                        // one more accepted neighbour would overflow
-                        if r2 < self.support2 && r2 > 0.0 && bi != a {
-                            return cap + 1;
+                if e - s > cap - m.min(cap) {
+                    // slow path near overflow: exact check per candidate
+                    for k in s..e {
+                        let b = self.sorted[k] as usize;
+                        let dx = if shift.is_nan() {
+                            self.dx(xa, x[b])
+                        } else {
+                            xa - (x[b] + shift)
+                        };
+                        let dz = za - z[b];
+                        let r2 = dx * dx + dz * dz;
+                        if r2 < s2 && r2 > 0.0 && b != a {
+                            if m == cap {
+                                return cap + 1;
+                            }
+                            idx[m] = b as u32;
+                            ddx[m] = dx;
+                            ddz[m] = dz;
+                            m += 1;
                         }
-                        continue;
                     }
-                    idx[m] = b;
-                    ddx[m] = dx;
-                    ddz[m] = dz;
-                    m += (r2 < self.support2 && r2 > 0.0 && bi != a) as usize;
+                    continue;
+                }
+                // fast path: branch-free append (room for e - s more)
+                if self.identity && !shift.is_nan() {
+                    let xs = &x[s..e];
+                    let zs = &z[s..e];
+                    for (o, (&xb, &zb)) in xs.iter().zip(zs).enumerate() {
+                        let b = s + o;
+                        let dx = xa - (xb + shift);
+                        let dz = za - zb;
+                        let r2 = dx * dx + dz * dz;
+                        idx[m] = b as u32;
+                        ddx[m] = dx;
+                        ddz[m] = dz;
+                        m += (r2 < s2 && r2 > 0.0 && b != a) as usize;
+                    }
+                } else {
+                    for &b in &self.sorted[s..e] {
+                        let bi = b as usize;
+                        let dx = if shift.is_nan() {
+                            self.dx(xa, x[bi])
+                        } else {
+                            xa - (x[bi] + shift)
+                        };
+                        let dz = za - z[bi];
+                        let r2 = dx * dx + dz * dz;
+                        idx[m] = b;
+                        ddx[m] = dx;
+                        ddz[m] = dz;
+                        m += (r2 < s2 && r2 > 0.0 && bi != a) as usize;
+                    }
                 }
             }
         }

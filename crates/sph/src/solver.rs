@@ -135,6 +135,16 @@ impl Solver {
         }
     }
 
+    /// Run the parallel passes on a private pool of `threads` workers.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.pool = Some(std::sync::Arc::new(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads.max(1))
+                .build()
+                .expect("a rayon thread pool"),
+        ));
+    }
+
     /// Number of fluid particles.
     pub fn n_fluid(&self) -> usize {
         self.parts
