@@ -77,8 +77,13 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             )
         }
         (Some(q), None) => {
-            let (h, s) =
-                column::normal_depth(&case, q).map_err(|e| input_or_numerical(e, "--discharge"))?;
+            let (h, s) = column::normal_depth(&case, q).map_err(|e| {
+                inverse_error(
+                    e,
+                    "--discharge",
+                    format!("normal depth for --discharge {q}"),
+                )
+            })?;
             case.flow.depth = h;
             (s, "depth")
         }
@@ -87,8 +92,13 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             let checked = case
                 .with_overrides(&[&format!("flow.depth={h}")])
                 .with_context(|| format!("--depth {h}"))?;
-            let (s0, s) = column::slope_for(&checked, q, h)
-                .map_err(|e| input_or_numerical(e, "--discharge/--depth"))?;
+            let (s0, s) = column::slope_for(&checked, q, h).map_err(|e| {
+                inverse_error(
+                    e,
+                    "--discharge/--depth",
+                    format!("slope for --discharge {q} at --depth {h}"),
+                )
+            })?;
             case = checked;
             case.flow.slope = s0;
             (s, "slope")
@@ -122,6 +132,17 @@ pub(crate) fn input_or_numerical(e: ColumnError, flag: &str) -> anyhow::Error {
             InputError(format!("{flag}: {e}")).into()
         }
         e => anyhow::Error::new(e),
+    }
+}
+
+/// As [`input_or_numerical`], and a numerical failure says what was being
+/// solved for.
+fn inverse_error(e: ColumnError, flag: &str, what: String) -> anyhow::Error {
+    match e {
+        ColumnError::NoRoot { .. } | ColumnError::InvalidArgument { .. } => {
+            input_or_numerical(e, flag)
+        }
+        e => anyhow::Error::new(e).context(what),
     }
 }
 
