@@ -132,7 +132,15 @@ pub fn encode(case: &Case, s: &Snapshot) -> Vec<u8> {
     e.u64(s.planes.samples);
     e.u64(s.history.len() as u64);
     for h in &s.history {
-        for v in [h.t, h.q, h.kinetic_energy, h.u_max, h.density_spread, h.dt] {
+        for v in [
+            h.t,
+            h.q,
+            h.kinetic_energy,
+            h.u_max,
+            h.density_spread,
+            h.dt,
+            h.z_mean,
+        ] {
             e.f64(v);
         }
     }
@@ -275,6 +283,7 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
                 u_max: d.f64()?,
                 density_spread: d.f64()?,
                 dt: d.f64()?,
+                z_mean: d.f64()?,
             });
         }
         if d.1 != payload.len() {

@@ -140,15 +140,19 @@ pub struct HistoryRow {
     pub density_spread: f64,
     /// Time step (s).
     pub dt: f64,
+    /// Mean height of the fluid particles (m): (z_b + H)/2 for the initial
+    /// column; a rise shows the column swelling (particle disorder, shifting).
+    pub z_mean: f64,
 }
 
 /// History as CSV with a header naming the units.
 pub fn history_csv(h: &[HistoryRow]) -> String {
-    let mut s = String::from("t_s,q_m2_s,kinetic_energy_j_m2,u_max_m_s,density_spread,dt_s\n");
+    let mut s =
+        String::from("t_s,q_m2_s,kinetic_energy_j_m2,u_max_m_s,density_spread,dt_s,z_mean_m\n");
     for r in h {
         s.push_str(&format!(
-            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
-            r.t, r.q, r.kinetic_energy, r.u_max, r.density_spread, r.dt
+            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
+            r.t, r.q, r.kinetic_energy, r.u_max, r.density_spread, r.dt, r.z_mean
         ));
     }
     s
@@ -267,6 +271,8 @@ pub fn run(
     } else {
         case.sph.t_end
     };
+    case.check_sph()
+        .map_err(|e| SphError::Options(format!("case not runnable by SPH: {e}")))?;
     if opts.resume && opts.checkpoint_dir.is_none() {
         return Err(SphError::Options(
             "resume needs a checkpoint directory".into(),
@@ -380,6 +386,7 @@ pub fn run(
                         u_max: d.u_max,
                         density_spread: d.density_spread,
                         dt: sv.dt,
+                        z_mean: d.z_mean,
                     });
                     if sv.t + 1e-12 >= avg_from {
                         sv.accumulate(bins, windows);

@@ -87,6 +87,8 @@ pub struct StateDiag {
     pub u_max: f64,
     /// max |ρ − ρ_H(z)| / ρ0 (-).
     pub density_spread: f64,
+    /// Mean fluid particle height (m).
+    pub z_mean: f64,
 }
 
 impl Solver {
@@ -362,6 +364,12 @@ impl Solver {
             let dev = (p.rho[a] - self.prm.hydrostatic_density(p.z[a])).abs() / self.prm.rho0;
             d.density_spread = d.density_spread.max(dev);
         }
+        let nf = self.n_fluid().max(1) as f64;
+        d.z_mean = (0..p.len())
+            .filter(|&a| p.kind[a] == Kind::Fluid)
+            .map(|a| p.z[a])
+            .sum::<f64>()
+            / nf;
         d.q /= self.prm.length;
         d.kinetic_energy /= self.prm.length;
         d
