@@ -196,6 +196,9 @@ pub struct SphSettings {
     pub pressure_gradient: PressureGradient,
     /// Particle-shifting coefficient (-); 0 = off.
     pub shifting: f64,
+    /// β (-): fraction of the hydrostatic pressure ρ0 g (H − z) removed by
+    /// `pressure_gradient = "hydrostatic-split"` (1 = the full split).
+    pub split_fraction: f64,
     /// Courant number (-).
     pub cfl: f64,
     /// Initial state.
@@ -448,6 +451,7 @@ impl Case {
             density_diffusion: r.num("sph.density_diffusion", Closed(0.0), Closed(1.0), "-")?,
             pressure_gradient: r.choice("sph.pressure_gradient")?,
             shifting: r.num("sph.shifting", Closed(0.0), Closed(10.0), "-")?,
+            split_fraction: r.num("sph.split_fraction", Closed(0.0), Closed(1.0), "-")?,
             cfl: r.num("sph.cfl", Open(0.0), Closed(1.0), "-")?,
             init: r.choice("sph.init")?,
             init_scale: r.num("sph.init_scale", Closed(0.0), Closed(10.0), "-")?,

@@ -64,6 +64,8 @@ pub struct Params {
     pub length: f64,
     /// Pressure-gradient scheme.
     pub pg: PressureGradient,
+    /// β (-): share of the hydrostatic pressure removed (0 unless hydrostatic-split).
+    pub split: f64,
     /// Wall treatment.
     pub wall: WallKind,
     /// Turbulence closure.
@@ -92,6 +94,11 @@ impl Params {
             cfl: case.sph.cfl,
             length: case.sph.length,
             pg: case.sph.pressure_gradient,
+            split: if case.sph.pressure_gradient == PressureGradient::HydrostaticSplit {
+                case.sph.split_fraction
+            } else {
+                0.0
+            },
             wall: case.sph.wall,
             closure: case.closure(),
             drag: case.drag(),
@@ -214,7 +221,7 @@ pub fn pass_wall<K: Kernel>(
                 }
             };
             let pk = if split {
-                p - prm.rho0 * prm.g * (prm.depth - pt.z[a])
+                p - prm.split * prm.rho0 * prm.g * (prm.depth - pt.z[a])
             } else {
                 p
             };
@@ -390,7 +397,7 @@ pub fn pass_b(
                 }
             }
             let gz = if split {
-                prm.g * (prm.rho0 / pt.rho[a] - 1.0)
+                prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
             } else {
                 -prm.g
             };

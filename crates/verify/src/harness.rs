@@ -30,10 +30,10 @@ pub enum HarnessError {
     #[error(transparent)]
     Case(#[from] physics::CaseError),
     /// The column model failed.
-    #[error("1-D column model: {0}")]
+    #[error("1-D column model failed")]
     Column(#[from] column::ColumnError),
     /// The SPH model failed.
-    #[error("SPH run `{label}`: {source}")]
+    #[error("SPH run `{label}` failed")]
     Sph {
         /// Which run.
         label: String,
@@ -42,7 +42,7 @@ pub enum HarnessError {
         source: sph::SphError,
     },
     /// A metric could not be computed.
-    #[error("metric {what}: {source}")]
+    #[error("cannot compute {what}")]
     Metric {
         /// Which metric.
         what: String,
