@@ -21,16 +21,17 @@ fn main() {
     let p = &s.parts;
     let by = p.by_id();
     for j in 0..nz {
-        let (mut zm, mut rm, mut pm) = (0.0, 0.0, 0.0);
+        let (mut zm, mut rm, mut pm, mut um) = (0.0, 0.0, 0.0, 0.0f64);
         for i in 0..nx {
             let k = by[j * nx + i];
             zm += p.z[k];
             rm += p.rho[k];
             pm += s.fields.view[k].p;
+            um = um.max((p.u[k] * p.u[k] + p.w[k] * p.w[k]).sqrt());
         }
         let z0 = case.bed.level + (j as f64 + 0.5) * s.lattice.dz;
         println!(
-            "row {j:2} z0 {:.5} z {:.5} dz {:+.2e} rho {:.4} P {:.2} Phyd(z) {:.2}",
+            "row {j:2} umax {um:.2e} z0 {:.5} z {:.5} dz {:+.2e} rho {:.4} P {:.2} Phyd(z) {:.2}",
             z0,
             zm / nx as f64,
             zm / nx as f64 - z0,

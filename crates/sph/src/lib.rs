@@ -473,12 +473,23 @@ pub fn check_blow_up(s: &Solver, limit: f64) -> Result<(), SphError> {
     let p = &s.parts;
     let prm = &s.prm;
     let hh = prm.depth - prm.bed;
+    let scheme_hint = match prm.pg {
+        physics::PressureGradient::Paper => "",
+        _ => {
+            ". The difference / hydrostatic-split pressure forms have no restoring \
+             force for the particle order (free-surface row, bed): use \
+             sph.pressure_gradient = \"paper\" or add sph.shifting"
+        }
+    };
     let err = |a: usize, what: String, hint: &str| SphError::BlowUp {
         step: s.step,
         time: s.t,
         particle: p.id[a],
-        what,
-        hint: hint.into(),
+        what: format!(
+            "{what} (particle at z = {:.5} m; H = {} m)",
+            p.z[a], prm.depth
+        ),
+        hint: format!("{hint}{scheme_hint}"),
     };
     for a in 0..p.len() {
         if p.kind[a] != Kind::Fluid {
