@@ -111,6 +111,16 @@ pub enum PressureGradient {
     HydrostaticSplit,
 }
 
+/// Kernel gradient correction (`sph.kernel_correction`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum KernelCorrection {
+    /// Plain kernel gradients.
+    Off,
+    /// Bonet–Lok renormalised gradient ½(L_a + L_b)∇W in the pressure term only.
+    Pressure,
+}
+
 /// Initial state of an SPH run (`sph.init`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -199,6 +209,8 @@ pub struct SphSettings {
     /// β (-): fraction of the hydrostatic pressure ρ0 g (H − z) removed by
     /// `pressure_gradient = "hydrostatic-split"` (1 = the full split).
     pub split_fraction: f64,
+    /// Kernel gradient correction of the pressure term.
+    pub kernel_correction: KernelCorrection,
     /// Courant number (-).
     pub cfl: f64,
     /// Initial state.
@@ -452,6 +464,7 @@ impl Case {
             pressure_gradient: r.choice("sph.pressure_gradient")?,
             shifting: r.num("sph.shifting", Closed(0.0), Closed(10.0), "-")?,
             split_fraction: r.num("sph.split_fraction", Closed(0.0), Closed(1.0), "-")?,
+            kernel_correction: r.choice("sph.kernel_correction")?,
             cfl: r.num("sph.cfl", Open(0.0), Closed(1.0), "-")?,
             init: r.choice("sph.init")?,
             init_scale: r.num("sph.init_scale", Closed(0.0), Closed(10.0), "-")?,
@@ -611,6 +624,7 @@ fn choices(key: &str) -> &'static str {
         "sph.wall" => "\"adami\", \"dbc\"",
         "sph.pressure_gradient" => "\"paper\", \"difference\", \"hydrostatic-split\"",
         "sph.init" => "\"rest\", \"column\"",
+        "sph.kernel_correction" => "\"off\", \"pressure\"",
         _ => "the documented values",
     }
 }

@@ -66,6 +66,8 @@ pub struct Params {
     pub pg: PressureGradient,
     /// β (-): share of the hydrostatic pressure removed (0 unless hydrostatic-split).
     pub split: f64,
+    /// Bonet–Lok correction of the pressure term (`sph.kernel_correction`).
+    pub kgc: bool,
     /// Wall treatment.
     pub wall: WallKind,
     /// Turbulence closure.
@@ -99,6 +101,7 @@ impl Params {
             } else {
                 0.0
             },
+            kgc: case.sph.kernel_correction == physics::KernelCorrection::Pressure,
             wall: case.sph.wall,
             closure: case.closure(),
             drag: case.drag(),
@@ -175,6 +178,9 @@ pub struct Fields {
     pub stress: Vec<[f64; 3]>,
     /// Du/Dt (m/s²), fluid only.
     pub acc: Vec<[f64; 2]>,
+    /// Bonet–Lok matrix L_a = M_a⁻¹ as [L_xx, L_xz, L_zz] (identity for
+    /// walls, where M_a is near singular, or with the correction off).
+    pub lmat: Vec<[f64; 3]>,
 }
 
 const MIN_LEN: usize = 64;
@@ -249,6 +255,7 @@ pub fn pass_a(
     view: &[View],
     out: &mut Vec<PassA>,
     stress: &mut Vec<[f64; 3]>,
+    lmat: &mut Vec<[f64; 3]>,
 ) {
     let dcoef = 2.0 * prm.delta * prm.h * prm.c0;
     let hydro = prm.rho0 * prm.g / (prm.c0 * prm.c0);
@@ -306,6 +313,21 @@ pub fn pass_a(
             }
             *o = r;
         });
+    lmat.resize(pt.len(), [1.0, 0.0, 1.0]);
+    if prm.kgc {
+        lmat.par_iter_mut()
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .for_each(|(a, l)| {
+                *l = if pt.kind[a] == Kind::Fluid {
+                    correction_matrix(nl, view, a)
+                } else {
+                    [1.0, 0.0, 1.0]
+                };
+            });
+    } else {
+        lmat.iter_mut().for_each(|l| *l = [1.0, 0.0, 1.0]);
+    }
     stress.resize(pt.len(), [0.0; 3]);
     let closure = prm.closure;
     if matches!(closure, Closure::Laminar) {
@@ -325,6 +347,27 @@ pub fn pass_a(
         });
 }
 
+/// Bonet–Lok renormalisation L_a = M_a⁻¹, M_a = Σ_b V_b (r_b − r_a) ⊗ ∇_a W_ab
+/// (symmetric 2×2, returned as [L_xx, L_xz, L_zz]); identity where
+/// det M_a < 0.3 (kernel-truncated free surface), where the inverse would
+/// amplify the pressure gradient of a one-sided neighbourhood.         (C.1)
+pub fn correction_matrix(nl: &NeighbourList, view: &[View], a: usize) -> [f64; 3] {
+    let (mut mxx, mut mxz, mut mzz) = (0.0, 0.0, 0.0);
+    for j in nl.range(a) {
+        let b = nl.idx[j] as usize;
+        let (dx, dz) = (nl.dx[j], nl.dz[j]);
+        let fv = nl.f[j] * view[b].vol;
+        mxx -= dx * dx * fv;
+        mxz -= dx * dz * fv;
+        mzz -= dz * dz * fv;
+    }
+    let det = mxx * mzz - mxz * mxz;
+    if det < 0.3 {
+        return [1.0, 0.0, 1.0];
+    }
+    [mzz / det, -mxz / det, mxx / det]
+}
+
 /// Pair force on fluid particle a from neighbour b (B.2–B.4), `dx, dz` =
 /// r_a − r_b, `f` = F_ab. Shared by the force loop and the plane flux.
 #[inline(always)]
@@ -334,6 +377,7 @@ pub fn pair_force(
     pt: &Particles,
     view: &[View],
     stress: &[[f64; 3]],
+    lmat: Option<&[[f64; 3]]>,
     a: usize,
     b: usize,
     dx: f64,
@@ -353,8 +397,22 @@ pub fn pair_force(
     let (sa, sb) = (&stress[a], &stress[b]);
     let t = |i: usize| sa[i] * va.inv_rho + sb[i] * vb.inv_rho;
     let mf = mb * f;
+    // pressure gradient direction: ∇W, or ½(L_a + L_b)∇W (C.1), which keeps
+    // the pair force antisymmetric for the symmetric form
+    let (px, pz) = match lmat {
+        Some(l) => {
+            let (la, lb) = (&l[a], &l[b]);
+            let (lxx, lxz, lzz) = (
+                0.5 * (la[0] + lb[0]),
+                0.5 * (la[1] + lb[1]),
+                0.5 * (la[2] + lb[2]),
+            );
+            (lxx * dx + lxz * dz, lxz * dx + lzz * dz)
+        }
+        None => (dx, dz),
+    };
     PairForce {
-        pressure: [cp * dx, cp * dz],
+        pressure: [cp * px, cp * pz],
         laminar: [visc * (va.u - vb.u), visc * (va.w - vb.w)],
         turbulent: [mf * (t(0) * dx + t(1) * dz), mf * (t(1) * dx + t(2) * dz)],
     }
@@ -367,8 +425,10 @@ pub fn pass_b(
     pt: &Particles,
     view: &[View],
     stress: &[[f64; 3]],
+    lmat: &[[f64; 3]],
     out: &mut Vec<[f64; 2]>,
 ) {
+    let lm = if prm.kgc { Some(lmat) } else { None };
     let split = prm.pg == PressureGradient::HydrostaticSplit;
     let turbulent = !matches!(prm.closure, Closure::Laminar);
     out.resize(pt.len(), [0.0; 2]);
@@ -384,14 +444,16 @@ pub fn pass_b(
             if turbulent {
                 for j in nl.range(a) {
                     let b = nl.idx[j] as usize;
-                    let pf = pair_force(prm, pt, view, stress, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
+                    let pf =
+                        pair_force(prm, pt, view, stress, lm, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
                     ax += pf.pressure[0] + pf.laminar[0] + pf.turbulent[0];
                     az += pf.pressure[1] + pf.laminar[1] + pf.turbulent[1];
                 }
             } else {
                 for j in nl.range(a) {
                     let b = nl.idx[j] as usize;
-                    let pf = pair_force(prm, pt, view, stress, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
+                    let pf =
+                        pair_force(prm, pt, view, stress, lm, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
                     ax += pf.pressure[0] + pf.laminar[0];
                     az += pf.pressure[1] + pf.laminar[1];
                 }
@@ -469,7 +531,7 @@ mod tests {
                 }
                 let (mut fx, mut fz) = (0.0, 0.0);
                 grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
-                    let pf = pair_force(&prm, &pt, &view, &stress, a, b, dx, dz, k.f(r));
+                    let pf = pair_force(&prm, &pt, &view, &stress, None, a, b, dx, dz, k.f(r));
                     fx += pf.pressure[0];
                     fz += pf.pressure[1];
                 });
@@ -480,5 +542,58 @@ mod tests {
         assert!(max_mid(PressureGradient::Difference, true) < 1e-9);
         assert!(max_mid(PressureGradient::HydrostaticSplit, false) < 1e-9);
         assert!(max_mid(PressureGradient::Paper, true) > 1e-2);
+    }
+
+    /// The Bonet–Lok corrected gradient reproduces a linear field's
+    /// gradient exactly on a perturbed particle set; the plain one does not.
+    #[test]
+    fn kernel_correction_exact_for_linear_field() {
+        let case = physics::Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004"])
+            .unwrap();
+        let (mut pt, _) = crate::particles::Particles::lattice(&case, &|_| 0.0);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for i in 0..pt.len() {
+            if pt.kind[i] == Kind::Fluid {
+                pt.x[i] = (pt.x[i] + rng.gen_range(-0.0008..0.0008)).rem_euclid(0.2);
+                pt.z[i] += rng.gen_range(-0.0008..0.0008);
+            }
+        }
+        let prm = Params::of(&case);
+        let k = WendlandC2::new(prm.h);
+        let mut grid = Grid::new(prm.length, -0.03, 0.11, k.support());
+        grid.build(&pt.x, &pt.z);
+        let mut nl = NeighbourList::default();
+        nl.build(&k, &grid, &pt.x, &pt.z, 64);
+        let view: Vec<View> = (0..pt.len())
+            .map(|a| View {
+                vol: pt.mass[a] / prm.rho0,
+                ..View::default()
+            })
+            .collect();
+        let (mut worst_c, mut worst_plain): (f64, f64) = (0.0, 0.0);
+        for a in 0..pt.len() {
+            if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 {
+                continue;
+            }
+            let l = correction_matrix(&nl, &view, a);
+            let (mut gx, mut gz) = (0.0, 0.0);
+            for j in nl.range(a) {
+                let b = nl.idx[j] as usize;
+                let (dx, dz) = (nl.dx[j], nl.dz[j]);
+                let dphi = -(3.0 * dx + 5.0 * dz); // φ = 3x + 5z, φ_b − φ_a
+                let fv = nl.f[j] * view[b].vol;
+                gx += dphi * dx * fv;
+                gz += dphi * dz * fv;
+            }
+            worst_plain = worst_plain.max((gx - 3.0).abs()).max((gz - 5.0).abs());
+            let (cx, cz) = (l[0] * gx + l[1] * gz, l[1] * gx + l[2] * gz);
+            worst_c = worst_c.max((cx - 3.0).abs()).max((cz - 5.0).abs());
+        }
+        assert!(worst_c < 1e-9, "corrected gradient error {worst_c}");
+        assert!(
+            worst_plain > 1e-2,
+            "plain gradient unexpectedly exact: {worst_plain}"
+        );
     }
 }

@@ -206,6 +206,7 @@ impl Solver {
             &f.view,
             &mut f.a,
             &mut f.stress,
+            &mut f.lmat,
         );
         let t2 = Instant::now();
         forces::pass_b(
@@ -214,6 +215,7 @@ impl Solver {
             &self.parts,
             &f.view,
             &f.stress,
+            &f.lmat,
             &mut f.acc,
         );
         let t3 = Instant::now();
@@ -444,8 +446,13 @@ impl Solver {
                 if k_lo > k_hi {
                     continue;
                 }
+                let lm = if self.prm.kgc {
+                    Some(&f.lmat[..])
+                } else {
+                    None
+                };
                 let pf = forces::pair_force(
-                    &self.prm, p, &f.view, &f.stress, a, b, nl.dx[j], nl.dz[j], nl.f[j],
+                    &self.prm, p, &f.view, &f.stress, lm, a, b, nl.dx[j], nl.dz[j], nl.f[j],
                 );
                 let c = -ma * il;
                 let t = if turbulent { pf.turbulent[0] } else { 0.0 };
