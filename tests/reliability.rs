@@ -161,7 +161,7 @@ fn sigkill_and_resume_gives_the_same_averages() {
     let steps_b = sb["stats"]["steps"].as_u64().unwrap();
     assert!(steps_b > 0 && steps_b < sb["stats"]["total_steps"].as_u64().unwrap());
 
-    // the history too, except the `dt_s` diagnostic of the row sampled right
+    // the history too, except the `dt_s` diagnostic (column 5) of the row sampled right
     // at the resume point: a resumed solver has not taken a step yet and
     // records dt = 0 there (dt is not in the checkpoint; reported, issue 7)
     let (ha, hb) = (read(&a.join("history.csv")), read(&b.join("history.csv")));
@@ -170,7 +170,10 @@ fn sigkill_and_resume_gives_the_same_averages() {
     let mut dt_zero = 0;
     for (la, lb) in ra.iter().zip(&rb) {
         let (ca, cb): (Vec<&str>, Vec<&str>) = (la.split(',').collect(), lb.split(',').collect());
-        assert_eq!(ca[..5], cb[..5], "history row differs");
+        assert_eq!(ca.len(), cb.len(), "history columns");
+        for (c, (xa, xb)) in ca.iter().zip(&cb).enumerate() {
+            assert!(c == 5 || xa == xb, "history differs: {la} vs {lb}");
+        }
         if ca[5] != cb[5] {
             assert_eq!(
                 cb[5].parse::<f64>().unwrap(),
