@@ -183,7 +183,7 @@ pub struct Fields {
     pub lmat: Vec<[f64; 3]>,
 }
 
-const MIN_LEN: usize = 64;
+const MIN_LEN: usize = 256;
 
 /// Pass W: the neighbour view of every particle, with the Adami wall
 /// extrapolation (W.1–W.2).

@@ -264,7 +264,7 @@ impl NeighbourList {
             .zip(self.dz.par_chunks_mut(cap))
             .zip(self.f.par_chunks_mut(cap))
             .enumerate()
-            .with_min_len(64)
+            .with_min_len(256)
             .for_each(|(a, ((ddx, ddz), ff))| {
                 let m = count[a] as usize;
                 let (xa, za) = (x[a], z[a]);
@@ -311,7 +311,7 @@ impl NeighbourList {
                 .zip(self.dz.par_chunks_mut(cap))
                 .zip(self.f.par_chunks_mut(cap))
                 .enumerate()
-                .with_min_len(64)
+                .with_min_len(256)
                 .for_each(|(a, ((((cnt, idx), ddx), ddz), ff))| {
                     let m = grid.candidates(a, x, z, idx, ddx, ddz);
                     if m > cap {
