@@ -1,5 +1,5 @@
-//! One SPH predictor–corrector step (neighbour sort + 2 × (wall, A, B passes)
-//! + update) on the paper case at d_p = 2 mm (L = 0.2 m, ≈ 2900 fluid + wall
+//! One SPH predictor–corrector step (neighbour sort, two evaluations of the
+//! wall, A and B passes, update) on the paper case at d_p = 2 mm (L = 0.2 m, ≈ 2900 fluid + wall
 //! particles) and on a 4× longer domain, laminar vs mixing length, 1 vs 2
 //! threads. Throughput is reported in particle-steps (criterion "elements").
 
