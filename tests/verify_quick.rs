@@ -1,121 +1,144 @@
 //! SPH verification in CI (issues 5 and 6): the quick cross-check of the
-//! paper case at d_p = 4 mm.
+//! paper case at d_p = 4 mm, run through the real binary (`roughbed verify
+//! --quick`, the README's main job) plus one extra start and one broken
+//! configuration through the harness library.
 //!
 //! * the default scheme reproduces the 1-D reference (E_u within the CI bound
 //!   of the case, `verify.e_u`), the plane-flux total stress matches the
-//!   linear law ρgS0(H − z) (E_τ ≤ `verify.e_tau`), and the flow is steady;
-//! * it does so from below (0.7× the 1-D profile) and from above (1.3×),
-//!   ending with the same averaged profile (the result does not depend on
-//!   the start);
+//!   linear law ρgS0(H − z) (E_τ ≤ `verify.e_tau`), the flow is steady, and
+//!   `verify` exits 0;
 //! * the paper's plain scheme on the same run is at least 3× worse in E_u
 //!   and carries at least 3× the pressure-pair share of mid-depth shear —
 //!   the counter-example the default scheme fixes;
+//! * the SPS closure carries far less modelled stress than the mixing length
+//!   (ratio < 0.2 at mid-depth);
+//! * started from above (1.3× the 1-D profile) the default scheme ends with
+//!   the same averaged profile as from below (0.7×);
 //! * a deliberately wrong SPH configuration (bed drag switched off in SPH
 //!   but not in the 1-D reference) fails verification with the E_u reason.
 //!
 //! Averaging starts no earlier than the time the 1-D spin-up needs to relax
 //! from the start to within 1 % (agreement is earned, not inherited).
 
+use std::process::Command;
+
 use physics::Case;
-use verify::harness::{self, Reference, RunPlan, PAPER_SCHEME, QUICK_SPACING};
-
-fn quick_case() -> Case {
-    Case::paper()
-        .with_overrides(&[&format!("sph.particle_spacing={QUICK_SPACING}")])
-        .unwrap()
-}
-
-fn plan(label: &str, case: &Case, start: f64, reference: &Reference) -> RunPlan {
-    let (average_from, t_end) = harness::timing(case, reference);
-    RunPlan {
-        label: label.into(),
-        case: case.clone(),
-        start_scale: start,
-        average_from,
-        t_end,
-        threads: None,
-        out_dir: None,
-    }
-}
+use serde_json::Value;
+use verify::harness::{self, Reference, RunPlan};
 
 fn quiet(_: &str, _: &sph::Progress) {}
 
-#[test]
-fn quick_cross_check_default_scheme_paper_scheme_and_start_independence() {
-    let case = quick_case();
-    let low = Reference::new(&case, 0.7, case.sph.t_end).unwrap();
-    let high = Reference::new(&case, 1.3, case.sph.t_end).unwrap();
-    // the averaging window starts after the 1-D relaxation time from each start
-    let (avg_low, _) = harness::timing(&case, &low);
-    assert!(avg_low >= low.relaxation_time);
+fn metric(run: &Value, key: &str) -> f64 {
+    run["metrics"][key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("metric {key} missing in {run}"))
+}
 
-    let def =
-        harness::cross_check(&plan("default 0.7", &case, 0.7, &low), &low, &mut quiet).unwrap();
-    let m = &def.metrics;
-    println!("default scheme from 0.7x: {m:?}");
+fn read_profile(path: &std::path::Path) -> (Vec<f64>, Vec<f64>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut z = Vec::new();
+    let mut u = Vec::new();
+    for line in text.lines().skip(1) {
+        let cols: Vec<&str> = line.split(',').collect();
+        z.push(cols[0].parse().unwrap());
+        u.push(cols[2].parse().unwrap());
+    }
+    (z, u)
+}
+
+#[test]
+fn quick_verify_default_paper_sps_and_start_independence() {
+    let dir = std::env::temp_dir().join(format!("roughbed-verify-quick-{}", std::process::id()));
+    let status = Command::new(env!("CARGO_BIN_EXE_roughbed"))
+        .args(["verify", "--quick", "--quiet", "--out"])
+        .arg(&dir)
+        .status()
+        .unwrap();
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    println!("{}", serde_json::to_string_pretty(&summary).unwrap());
+    let case = harness::quick_case(&Case::paper()).unwrap();
+    let runs = summary["runs"].as_array().unwrap();
+    let (def, paper, sps) = (&runs[0], &runs[1], &runs[2]);
+    let e_u = metric(def, "e_u");
     assert!(
-        m.e_u <= case.verify.e_u,
-        "E_u = {} above the CI bound {}",
-        m.e_u,
+        e_u <= case.verify.e_u,
+        "E_u = {e_u} above the CI bound {}",
         case.verify.e_u
     );
+    let e_tau = metric(def, "e_tau_total");
     assert!(
-        m.e_tau_total <= case.verify.e_tau,
-        "E_tau (plane-flux total) = {} above {}",
-        m.e_tau_total,
+        e_tau <= case.verify.e_tau,
+        "E_tau (plane flux) = {e_tau} above {}",
         case.verify.e_tau
     );
+    assert_eq!(
+        def["metrics"]["steady"],
+        Value::Bool(true),
+        "default-scheme flow not steady"
+    );
     assert!(
-        m.steady,
-        "default-scheme flow not steady: trend {} over the averaging window",
-        m.trend
+        status.success(),
+        "verify --quick failed: {:?}",
+        summary["failures"]
+    );
+    // the paper scheme, same start, same time
+    let e_paper = metric(paper, "e_u");
+    assert!(
+        e_u <= e_paper / 3.0,
+        "default E_u {e_u} not a third of the paper scheme's {e_paper}"
+    );
+    let (s_def, s_paper) = (
+        metric(def, "pressure_share_mid"),
+        metric(paper, "pressure_share_mid"),
+    );
+    assert!(
+        s_def <= s_paper / 3.0,
+        "default pressure share {s_def} not a third of the paper scheme's {s_paper}"
+    );
+    // SPS carries far less modelled stress than the mixing length
+    let ratio = metric(sps, "model_stress_mid") / metric(def, "model_stress_mid");
+    assert!(
+        ratio < 0.2,
+        "SPS / mixing-length modelled stress at mid-depth = {ratio}"
     );
 
-    // start independence: from above the reference the same profile results.
-    let up =
-        harness::cross_check(&plan("default 1.3", &case, 1.3, &high), &high, &mut quiet).unwrap();
+    // start independence: from 1.3x the same averaged profile results.
+    let high = Reference::new(&case, 1.3, case.sph.t_end).unwrap();
+    let (average_from, t_end) = harness::timing(&case, &high);
+    let up = harness::cross_check(
+        &RunPlan {
+            label: "default from 1.3x".into(),
+            case: case.clone(),
+            start_scale: 1.3,
+            average_from,
+            t_end,
+            threads: None,
+            out_dir: None,
+        },
+        &high,
+        &mut quiet,
+    )
+    .unwrap();
     println!("default scheme from 1.3x: {:?}", up.metrics);
-    let (lo, hi) = (0.0, case.flow.depth - 2.0 * case.smoothing_length());
-    let sel = |r: &harness::RunResult| -> Vec<f64> {
-        r.output
-            .profile
-            .z
-            .iter()
-            .zip(&r.output.profile.u)
-            .filter(|(z, _)| **z > lo && **z < hi)
-            .map(|(_, u)| *u)
-            .collect()
-    };
-    let diff = verify::metrics::relative_l2(&sel(&up), &sel(&def)).unwrap();
+    let (z, u_low) = read_profile(&dir.join("sph-default").join("profile.csv"));
+    let top = case.flow.depth - 2.0 * case.smoothing_length();
+    let keep: Vec<usize> = (0..z.len()).filter(|&k| z[k] > 0.0 && z[k] < top).collect();
+    let a: Vec<f64> = keep.iter().map(|&k| up.output.profile.u[k]).collect();
+    let b: Vec<f64> = keep.iter().map(|&k| u_low[k]).collect();
+    let diff = verify::metrics::relative_l2(&a, &b).unwrap();
     // Tolerance: the CI bound on E_u — two runs that each satisfy it against
     // the same reference must not differ from each other by more.
     assert!(
         diff <= case.verify.e_u,
         "profiles from 0.7x and 1.3x differ by {diff} (relative L2)"
     );
-
-    // the paper's plain formulation on the same run, for the record
-    let paper_case = case.with_overrides(PAPER_SCHEME).unwrap();
-    let paper =
-        harness::cross_check(&plan("paper 0.7", &paper_case, 0.7, &low), &low, &mut quiet).unwrap();
-    println!("paper scheme from 0.7x: {:?}", paper.metrics);
-    assert!(
-        m.e_u <= paper.metrics.e_u / 3.0,
-        "default E_u {} not a third of the paper scheme's {}",
-        m.e_u,
-        paper.metrics.e_u
-    );
-    assert!(
-        m.pressure_share_mid <= paper.metrics.pressure_share_mid / 3.0,
-        "default pressure share {} not a third of the paper scheme's {}",
-        m.pressure_share_mid,
-        paper.metrics.pressure_share_mid
-    );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn verification_fails_when_sph_drag_is_switched_off() {
-    let case = quick_case();
+    let case = harness::quick_case(&Case::paper()).unwrap();
     let reference = Reference::new(&case, 1.0, 0.0).unwrap();
     // SPH without bed drag, 1-D with it: the SPH flow accelerates away from
     // the reference. A short run is enough to see it.

@@ -84,10 +84,24 @@ pub const PAPER_SCHEME: &[&str] = &[
     "sph.smoothing_ratio=1.3",
     "sph.pressure_gradient=paper",
     "sph.shifting=0",
+    "sph.kernel_correction=off",
 ];
 
 /// Particle spacing of `--quick` runs (m).
 pub const QUICK_SPACING: f64 = 0.004;
+
+/// Averaging window of `--quick` runs (s).
+pub const QUICK_WINDOW: f64 = 4.0;
+
+/// The CI-sized version of a case: d_p = 4 mm and a 4 s averaging window
+/// (the window still starts after the 1-D relaxation time, see [`timing`]).
+pub fn quick_case(case: &Case) -> Result<Case, HarnessError> {
+    let window = (case.sph.t_end - case.sph.average_from).min(QUICK_WINDOW);
+    Ok(case.with_overrides(&[
+        &format!("sph.particle_spacing={QUICK_SPACING}"),
+        &format!("sph.t_end={}", case.sph.average_from + window),
+    ])?)
+}
 
 /// Settings of one SPH cross-check run.
 #[derive(Debug, Clone)]
@@ -430,7 +444,7 @@ pub fn verify(
 ) -> Result<VerifyOutcome, HarnessError> {
     let t0 = Instant::now();
     let case = if opts.quick {
-        case.with_overrides(&[&format!("sph.particle_spacing={QUICK_SPACING}")])?
+        quick_case(case)?
     } else {
         case.clone()
     };
