@@ -43,6 +43,15 @@ enum Command {
 }
 
 fn main() {
+    // Behave like other Unix tools when the reader of stdout goes away
+    // (`roughbed column --json | head -1`): die quietly on SIGPIPE instead of
+    // panicking in println!.
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE at start-up,
+    // before any thread exists, has no preconditions.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     let verbosity = commands::Verbosity::from_flags(cli.quiet, cli.verbose);
     let result = match cli.command {
