@@ -304,6 +304,14 @@ pub fn cross_check(
     })
 }
 
+/// Mean particle height of each bin (m), the bin centre where a bin is empty.
+pub fn sample_heights(p: &sph::BinProfile) -> Vec<f64> {
+    p.z.iter()
+        .zip(&p.z_mean)
+        .map(|(&c, &m)| if m.is_finite() { m } else { c })
+        .collect()
+}
+
 /// Metrics of an SPH output (SPEC §4).
 pub fn measure(
     case: &Case,
@@ -316,7 +324,12 @@ pub fn measure(
     let drag_top = case.bed.level + case.bed.roughness_height;
     let u1 = reference.interpolator()?;
     let pr = &out.profile;
-    let e_u: BinnedError = metric("E_u", metrics::e_u(&pr.z, &pr.u, &|z| u1.eval(z), depth, h))?;
+    // Compare each bin at the mean height of its particle samples, not at
+    // the bin centre: particle rows need not sit at bin centres (3.87 mm
+    // rows in 4 mm bins), and in the near-bed shear the offset alone would
+    // bias E_u by several per cent.
+    let zs = sample_heights(pr);
+    let e_u: BinnedError = metric("E_u", metrics::e_u(&zs, &pr.u, &|z| u1.eval(z), depth, h))?;
     // The 1-D transient from the same start, averaged over the same window.
     let t_end = out.stats.t;
     let n_avg = 8;
@@ -327,17 +340,17 @@ pub fn measure(
                 reference.spinup.profile_at(t)
             })
             .collect();
-        pr.z.iter()
+        zs.iter()
             .map(|&z| profiles.iter().map(|p| p.velocity_at(z)).sum::<f64>() / n_avg as f64)
             .collect()
     };
     let e_u_transient = metric(
         "E_u (transient)",
         metrics::binned_relative_l2(
-            &pr.z,
+            &zs,
             &pr.u,
             &|z| {
-                let i = pr.z.partition_point(|&x| x < z).min(pr.z.len() - 1);
+                let i = zs.partition_point(|&x| x < z).min(zs.len() - 1);
                 transient[i]
             },
             0.0,
@@ -354,12 +367,12 @@ pub fn measure(
     .value;
     let e_tau_bins = metric(
         "E_tau (bins)",
-        metrics::e_tau(&pr.z, &pr.tau_total, &lin, drag_top, depth, h),
+        metrics::e_tau(&zs, &pr.tau_total, &lin, drag_top, depth, h),
     )?
     .value;
     let e_tau_model = metric(
         "E_tau (model)",
-        metrics::e_tau(&pr.z, &pr.tau_model, &lin, drag_top, depth, h),
+        metrics::e_tau(&zs, &pr.tau_model, &lin, drag_top, depth, h),
     )?
     .value;
     let (lo, hi) = mid_band(case);
@@ -379,7 +392,7 @@ pub fn measure(
         pressure_stress_mid: band_mean(&pf.z, &pf.pressure, lo, hi),
         nu_numerical_mid: band_mean(&pf.z, &pf.nu_numerical, lo, hi),
         nu_t_mid: band_mean(&sp.z, &sp.nut, lo, hi),
-        model_stress_mid: band_mean(&pr.z, &pr.tau_model, lo, hi),
+        model_stress_mid: band_mean(&zs, &pr.tau_model, lo, hi),
         q_ratio: out.q_mean / reference.steady.summary.q,
         trend: out.trend,
         steady: out.steady,
@@ -702,7 +715,7 @@ pub fn write_figures(
     let sph_curve = |r: &RunResult, v: &[f64], what: &str| {
         Curve::new(
             format!("SPH {} {what}", r.label),
-            r.output.profile.z.clone(),
+            sample_heights(&r.output.profile),
             v.to_vec(),
         )
     };
