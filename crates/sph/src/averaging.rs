@@ -330,8 +330,17 @@ impl PlaneAccumulator {
         for k in 0..n {
             let [p, l, t] = self.sums[k].map(|v| v / s);
             // plane k is the lower edge of bin k: between bins k-1 and k
-            let (re, dudz) = if k == 0 || k >= prof.z.len() {
-                (0.0, f64::NAN)
+            let nb = prof.z.len();
+            let (re, dudz) = if k == 0 {
+                // the bed plane: no slip, u(z_b) = 0, one-sided difference
+                let zb = prof.z[0] - 0.5 * (prof.z[1] - prof.z[0]);
+                (0.0, prof.u[0] / (prof.z[0] - zb))
+            } else if k >= nb {
+                // the top plane: gradient of the two top bins
+                (
+                    0.0,
+                    (prof.u[nb - 1] - prof.u[nb - 2]) / (prof.z[nb - 1] - prof.z[nb - 2]),
+                )
             } else {
                 let a = prof.tau_reynolds[k - 1];
                 let b = prof.tau_reynolds[k];
@@ -346,8 +355,11 @@ impl PlaneAccumulator {
             out.turbulent.push(t);
             out.reynolds.push(re);
             out.total.push(p + l + t + re);
+            // undefined where the mean shear vanishes (or no samples yet): 0
+            let nu = p / (rho0 * dudz);
+            let dudz = if dudz.is_finite() { dudz } else { 0.0 };
             out.dudz.push(dudz);
-            out.nu_numerical.push(p / (rho0 * dudz));
+            out.nu_numerical.push(if nu.is_finite() { nu } else { 0.0 });
         }
         out
     }
