@@ -59,6 +59,7 @@ fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let case = args.case.load_for_sph()?;
+    super::warn_sound_speed(&case, v);
     if args.spacings.is_empty() || args.spacings.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
         return Err(
             InputError("--spacings: give positive spacings in m, e.g. 0.004,0.002".into()).into(),

@@ -141,3 +141,26 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     physics::io::atomic_write(path, bytes)
         .with_context(|| format!("cannot write {}", path.display()))
 }
+
+/// Weak compressibility needs c0 >= 10 × the largest expected velocity
+/// (density errors ~ Ma² <= 1 %). The 1-D steady maximum velocity of the
+/// case is the expected one; warn (not refuse: a spin-up from rest never
+/// gets there quickly) when c0 is below 10 × it.
+pub fn warn_sound_speed(case: &Case, v: Verbosity) {
+    if v == Verbosity::Quiet {
+        return;
+    }
+    if let Ok(s) = ::column::solve_steady(case) {
+        let u = s.summary.u_max;
+        if case.sph.sound_speed < 10.0 * u {
+            eprintln!(
+                "warning: sph.sound_speed = {} m/s is below 10 x the expected maximum velocity \
+                 {u:.3} m/s of the 1-D model (Mach {:.2}); density errors grow like Ma^2 — \
+                 consider --set sph.sound_speed={:.1}",
+                case.sph.sound_speed,
+                u / case.sph.sound_speed,
+                (10.0 * u).ceil()
+            );
+        }
+    }
+}

@@ -135,6 +135,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
     let t_end = args.t_end.unwrap_or(case.sph.t_end);
+    super::warn_sound_speed(&case, v);
     if t_end <= case.sph.average_from {
         return Err(InputError(format!(
             "--t-end {t_end}: must be later than sph.average_from = {} s, or nothing is averaged \
