@@ -136,13 +136,14 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let t_end = args.t_end.unwrap_or(case.sph.t_end);
     super::warn_sound_speed(&case, v);
-    if t_end <= case.sph.average_from {
-        return Err(InputError(format!(
-            "--t-end {t_end}: must be later than sph.average_from = {} s, or nothing is averaged \
-             (lower it with --set sph.average_from=...)",
+    if t_end <= case.sph.average_from && v != Verbosity::Quiet {
+        // legitimate for a spin-up to be resumed later with a longer --t-end
+        eprintln!(
+            "warning: --t-end {t_end} s is not later than sph.average_from = {} s: nothing \
+             will be averaged (profile.csv holds no samples); resume with a later --t-end \
+             or lower sph.average_from",
             case.sph.average_from
-        ))
-        .into());
+        );
     }
     let opts = sph::RunOptions {
         init_profile,
