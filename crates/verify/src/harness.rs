@@ -744,17 +744,12 @@ pub fn write_figures(
         plots::velocity_log_svg(&vel, &lv)?,
     )?;
     let lin = |z: f64| case.linear_shear_stress(z);
+    let linear_law = Curve::sample("linear law ρgS0(H − z)", lv.bed, lv.surface, 60, &lin);
     let first = &runs[0];
     let fp = &first.output.profile;
     let stress = plots::StressFigure {
         subtitle: format!("{sub}, {}", first.label),
-        linear_law: Some(Curve::sample(
-            "linear law ρgS0(H − z)",
-            lv.bed,
-            lv.surface,
-            60,
-            &lin,
-        )),
+        linear_law: Some(linear_law.clone()),
         reference: vec![
             one_d("1-D turbulent τ", &p.tau_turb),
             one_d("1-D viscous τ", &p.tau_visc),
@@ -831,13 +826,7 @@ pub fn write_figures(
         let c = |name: &str, v: &[f64]| Curve::new(name, pf.z.clone(), v.to_vec());
         let fig = plots::PlaneFluxFigure {
             subtitle: format!("{sub}, {}", r.label),
-            linear_law: Some(Curve::sample(
-                "linear law ρgS0(H − z)",
-                lv.bed,
-                lv.surface,
-                60,
-                &lin,
-            )),
+            linear_law: Some(linear_law.clone()),
             reference_total: Some(one_d("1-D total τ", &p.tau_total)),
             components: vec![
                 c("pressure pairs (numerical)", &pf.pressure),
