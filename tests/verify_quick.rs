@@ -28,6 +28,18 @@ use verify::harness::{self, Reference, RunPlan};
 
 fn quiet(_: &str, _: &sph::Progress) {}
 
+/// A child process that is killed if the test fails before waiting for it.
+struct KillOnDrop(std::process::Child);
+
+impl Drop for KillOnDrop {
+    fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            self.0.kill().ok();
+            self.0.wait().ok();
+        }
+    }
+}
+
 fn metric(run: &Value, key: &str) -> f64 {
     run["metrics"][key]
         .as_f64()
@@ -49,15 +61,38 @@ fn read_profile(path: &std::path::Path) -> (Vec<f64>, Vec<f64>) {
 #[test]
 fn quick_verify_default_paper_sps_and_start_independence() {
     let dir = std::env::temp_dir().join(format!("roughbed-verify-quick-{}", std::process::id()));
-    let status = Command::new(env!("CARGO_BIN_EXE_roughbed"))
-        .args(["verify", "--quick", "--quiet", "--out"])
-        .arg(&dir)
-        .status()
-        .unwrap();
+    // The binary's three runs share the cores with the 1.3x run below,
+    // which goes side by side on one thread (results do not depend on it).
+    let mut child = KillOnDrop(
+        Command::new(env!("CARGO_BIN_EXE_roughbed"))
+            .args(["verify", "--quick", "--quiet", "--out"])
+            .arg(&dir)
+            .spawn()
+            .unwrap(),
+    );
+    let case = harness::quick_case(&Case::paper()).unwrap();
+    // start independence: from 1.3x the same averaged profile results.
+    let high = Reference::new(&case, 1.3, case.sph.t_end).unwrap();
+    let (average_from, t_end) = harness::timing(&case, &high);
+    let up = harness::cross_check(
+        &RunPlan {
+            label: "default from 1.3x".into(),
+            case: case.clone(),
+            start_scale: 1.3,
+            average_from,
+            t_end,
+            threads: Some(1),
+            out_dir: None,
+        },
+        &high,
+        &mut quiet,
+    )
+    .unwrap();
+    println!("default scheme from 1.3x: {:?}", up.metrics);
+    let status = child.0.wait().unwrap();
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     println!("{}", serde_json::to_string_pretty(&summary).unwrap());
-    let case = harness::quick_case(&Case::paper()).unwrap();
     let runs = summary["runs"].as_array().unwrap();
     let (def, paper, sps) = (&runs[0], &runs[1], &runs[2]);
     let e_u = metric(def, "e_u");
@@ -103,24 +138,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
         "SPS / mixing-length modelled stress at mid-depth = {ratio}"
     );
 
-    // start independence: from 1.3x the same averaged profile results.
-    let high = Reference::new(&case, 1.3, case.sph.t_end).unwrap();
-    let (average_from, t_end) = harness::timing(&case, &high);
-    let up = harness::cross_check(
-        &RunPlan {
-            label: "default from 1.3x".into(),
-            case: case.clone(),
-            start_scale: 1.3,
-            average_from,
-            t_end,
-            threads: None,
-            out_dir: None,
-        },
-        &high,
-        &mut quiet,
-    )
-    .unwrap();
-    println!("default scheme from 1.3x: {:?}", up.metrics);
+    // start independence (the 1.3x run above)
     let (z, u_low) = read_profile(&dir.join("sph-default").join("profile.csv"));
     let top = case.flow.depth - 2.0 * case.smoothing_length();
     let keep: Vec<usize> = (0..z.len()).filter(|&k| z[k] > 0.0 && z[k] < top).collect();

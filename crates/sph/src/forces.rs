@@ -156,6 +156,8 @@ pub struct PassA {
     pub grad_rho: [f64; 2],
     /// ∇C (1/m), the concentration gradient of Fickian shifting.
     pub grad_c: [f64; 2],
+    /// Bonet–Lok moment matrix M_a as [M_xx, M_xz, M_zz] (C.1).
+    pub moment: [f64; 3],
 }
 
 /// Acceleration of particle a due to particle b, by kind (m/s²).
@@ -294,6 +296,9 @@ pub fn pass_a(
                         r.grad_rho[1] += drh * gz;
                         r.grad_c[0] += gx;
                         r.grad_c[1] += gz;
+                        r.moment[0] -= dx * gx;
+                        r.moment[1] -= dx * gz;
+                        r.moment[2] -= dz * gz;
                     }
                     r.drho = rhoa * div + dcoef * diff;
                 }
@@ -320,7 +325,7 @@ pub fn pass_a(
             .with_min_len(MIN_LEN)
             .for_each(|(a, l)| {
                 *l = if pt.kind[a] == Kind::Fluid {
-                    correction_matrix(nl, view, a)
+                    invert_moment(out[a].moment)
                 } else {
                     [1.0, 0.0, 1.0]
                 };
@@ -352,15 +357,24 @@ pub fn pass_a(
 /// det M_a < 0.3 (kernel-truncated free surface), where the inverse would
 /// amplify the pressure gradient of a one-sided neighbourhood.         (C.1)
 pub fn correction_matrix(nl: &NeighbourList, view: &[View], a: usize) -> [f64; 3] {
-    let (mut mxx, mut mxz, mut mzz) = (0.0, 0.0, 0.0);
+    let mut m = [0.0; 3];
     for j in nl.range(a) {
         let b = nl.idx[j] as usize;
         let (dx, dz) = (nl.dx[j], nl.dz[j]);
         let fv = nl.f[j] * view[b].vol;
-        mxx -= dx * dx * fv;
-        mxz -= dx * dz * fv;
-        mzz -= dz * dz * fv;
+        m[0] -= dx * dx * fv;
+        m[1] -= dx * dz * fv;
+        m[2] -= dz * dz * fv;
     }
+    invert_moment(m)
+}
+
+/// L = M⁻¹ of a moment matrix [M_xx, M_xz, M_zz], identity where
+/// det M < 0.3 (see [`correction_matrix`]). Pass A accumulates M in its
+/// neighbour loop and calls this.
+#[inline(always)]
+pub fn invert_moment(m: [f64; 3]) -> [f64; 3] {
+    let [mxx, mxz, mzz] = m;
     let det = mxx * mzz - mxz * mxz;
     if det < 0.3 {
         return [1.0, 0.0, 1.0];
@@ -474,6 +488,7 @@ mod tests {
     use super::*;
     use crate::kernel::WendlandC2;
     use crate::neighbours::Grid;
+    use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
 
     /// On a perturbed particle set the difference form gives zero force for
@@ -571,12 +586,19 @@ mod tests {
                 ..View::default()
             })
             .collect();
+        // the matrix pass A accumulates in its own loop is the same
+        let (mut pa, mut stress, mut lmat) = (Vec::new(), Vec::new(), Vec::new());
+        let prm_kgc = Params { kgc: true, ..prm };
+        pass_a(&prm_kgc, &nl, &pt, &view, &mut pa, &mut stress, &mut lmat);
         let (mut worst_c, mut worst_plain): (f64, f64) = (0.0, 0.0);
         for a in 0..pt.len() {
             if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 {
                 continue;
             }
             let l = correction_matrix(&nl, &view, a);
+            for i in 0..3 {
+                assert_relative_eq!(l[i], lmat[a][i], max_relative = 1e-12, epsilon = 1e-12);
+            }
             let (mut gx, mut gz) = (0.0, 0.0);
             for j in nl.range(a) {
                 let b = nl.idx[j] as usize;

@@ -242,11 +242,74 @@ fn band_mean(z: &[f64], v: &[f64], lo: f64, hi: f64) -> f64 {
     }
 }
 
+/// Progress callback of the harness: run label and SPH progress. `Send`, so
+/// that runs can report from worker threads (see [`run_plans`]).
+pub type Progress<'a> = dyn FnMut(&str, &sph::Progress) + Send + 'a;
+
+/// Run several plans against one reference and return their results in plan
+/// order. With more than one plan the runs go side by side: `threads`
+/// workers (default: all cores) are shared out, one run per worker and
+/// `threads / runs` threads per run when there are more workers than runs.
+/// SPH results do not depend on the thread count, so this changes the wall
+/// time only (on the 2-core CI machine ≈ 1.5–2× less than running the
+/// small d_p = 4 mm cases one after another on 2 threads each, which
+/// scale poorly). `order` is the execution order (longest first balances
+/// the workers); the first error in plan order is returned.
+pub fn run_plans(
+    plans: &[RunPlan],
+    order: &[usize],
+    reference: &Reference,
+    threads: Option<usize>,
+    progress: &mut Progress,
+) -> Result<Vec<RunResult>, HarnessError> {
+    let total = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let workers = total.min(plans.len()).max(1);
+    if workers == 1 {
+        return plans
+            .iter()
+            .map(|p| cross_check(p, reference, progress))
+            .collect();
+    }
+    let per_run = (total / plans.len()).max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<RunResult, HarnessError>>>> =
+        plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    let shared = std::sync::Mutex::new(progress);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| loop {
+                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                let Some(&i) = order.get(k) else { break };
+                let plan = RunPlan {
+                    threads: Some(per_run),
+                    ..plans[i].clone()
+                };
+                let r = cross_check(&plan, reference, &mut |l, p| {
+                    let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
+                    f(l, p)
+                });
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            s.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| panic!("plan {i} missing from the execution order"))
+        })
+        .collect()
+}
+
 /// Run one SPH case and measure it against the reference.
 pub fn cross_check(
     plan: &RunPlan,
     reference: &Reference,
-    progress: &mut dyn FnMut(&str, &sph::Progress),
+    progress: &mut Progress,
 ) -> Result<RunResult, HarnessError> {
     plan.case.check_sph()?;
     let mut case = plan.case.clone();
@@ -453,7 +516,7 @@ pub fn timing(case: &Case, reference: &Reference) -> (f64, f64) {
 pub fn verify(
     case: &Case,
     opts: &VerifyOptions,
-    progress: &mut dyn FnMut(&str, &sph::Progress),
+    progress: &mut Progress,
 ) -> Result<VerifyOutcome, HarnessError> {
     let t0 = Instant::now();
     let case = if opts.quick {
@@ -488,10 +551,14 @@ pub fn verify(
             ..plans[0].clone()
         });
     }
-    let mut runs = Vec::new();
-    for plan in &plans {
-        runs.push(cross_check(plan, &reference, progress)?);
-    }
+    // the SPS run is the slowest, the paper scheme the fastest: start the
+    // SPS run first so that the workers finish together
+    let mut order: Vec<usize> = (0..plans.len()).collect();
+    order.sort_by_key(|&i| match plans[i].case.turbulence.model {
+        physics::TurbulenceModel::Sps => 0,
+        _ => 1 + usize::from(i > 0),
+    });
+    let runs = run_plans(&plans, &order, &reference, opts.threads, progress)?;
     let wall_seconds = t0.elapsed().as_secs_f64();
     let report = build_report(&case, opts, &reference, &runs, wall_seconds)?;
     report
@@ -907,38 +974,53 @@ pub fn converge(
     start_scale: f64,
     out_dir: &Path,
     threads: Option<usize>,
-    progress: &mut dyn FnMut(&str, &sph::Progress),
+    progress: &mut Progress,
 ) -> Result<Vec<ConvergeRow>, HarnessError> {
     let reference = Reference::new(case, start_scale, case.sph.t_end)?;
     let (average_from, t_end) = timing(case, &reference);
-    let mut rows = Vec::new();
+    let mut plans = Vec::new();
     for scheme in schemes {
         for &dp in spacings {
             let mut sets: Vec<String> = scheme.overrides.clone();
             sets.push(format!("sph.particle_spacing={dp}"));
             let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
-            let c = case.with_overrides(&refs)?;
-            let label = format!("{} d_p={dp}", scheme.label);
-            let plan = RunPlan {
-                label: label.clone(),
-                case: c,
+            plans.push(RunPlan {
+                label: format!("{} d_p={dp}", scheme.label),
+                case: case.with_overrides(&refs)?,
                 start_scale,
                 average_from,
                 t_end,
                 threads,
                 out_dir: Some(out_dir.join(format!("{}-{}", scheme.label, dp * 1000.0))),
-            };
-            let r = cross_check(&plan, &reference, progress)?;
-            rows.push(ConvergeRow {
-                scheme: scheme.label.clone(),
-                dp,
-                wall_seconds: r.output.stats.wall_seconds,
-                steps: r.output.stats.total_steps,
-                dt: r.output.stats.t / r.output.stats.total_steps.max(1) as f64,
-                metrics: r.metrics,
             });
         }
     }
+    // finest spacing first: the runs differ in cost by ~8x per halving
+    let mut order: Vec<usize> = (0..plans.len()).collect();
+    order.sort_by(|&a, &b| {
+        plans[a]
+            .case
+            .sph
+            .particle_spacing
+            .total_cmp(&plans[b].case.sph.particle_spacing)
+    });
+    let runs = run_plans(&plans, &order, &reference, threads, progress)?;
+    let rows = runs
+        .into_iter()
+        .map(|r| ConvergeRow {
+            scheme: r
+                .label
+                .split(" d_p=")
+                .next()
+                .unwrap_or_default()
+                .to_string(),
+            dp: r.case.sph.particle_spacing,
+            wall_seconds: r.output.stats.wall_seconds,
+            steps: r.output.stats.total_steps,
+            dt: r.output.stats.t / r.output.stats.total_steps.max(1) as f64,
+            metrics: r.metrics,
+        })
+        .collect();
     Ok(rows)
 }
 
@@ -972,7 +1054,7 @@ pub fn sweep(
     sph_runs: bool,
     start_scale: f64,
     threads: Option<usize>,
-    progress: &mut dyn FnMut(&str, &sph::Progress),
+    progress: &mut Progress,
 ) -> Result<Vec<SweepRow>, HarnessError> {
     let ml = case.with_overrides(&["turbulence.model=mixing-length"])?;
     let reference = Reference::new(&ml, start_scale, ml.sph.t_end)?;
@@ -993,6 +1075,7 @@ pub fn sweep(
         case.with_overrides(&["turbulence.model=laminar"])?,
     ));
     let mut rows = Vec::new();
+    let mut plans = Vec::new();
     for (label, c) in closures {
         let t = Instant::now();
         let st = column::solve_steady(&c)?;
@@ -1008,21 +1091,15 @@ pub fn sweep(
                 c.smoothing_length(),
             ),
         )?;
-        let (sph, seconds_sph) = if sph_runs {
-            let plan = RunPlan {
-                label: label.clone(),
-                case: c.clone(),
-                start_scale,
-                average_from,
-                t_end,
-                threads,
-                out_dir: None,
-            };
-            let r = cross_check(&plan, &reference, progress)?;
-            (Some(r.metrics), Some(r.output.stats.wall_seconds))
-        } else {
-            (None, None)
-        };
+        plans.push(RunPlan {
+            label: label.clone(),
+            case: c,
+            start_scale,
+            average_from,
+            t_end,
+            threads,
+            out_dir: None,
+        });
         rows.push(SweepRow {
             closure: label,
             q: st.summary.q,
@@ -1030,9 +1107,17 @@ pub fn sweep(
             u_surface: st.summary.u_surface,
             e_u_1d: e.value,
             seconds_1d,
-            sph,
-            seconds_sph,
+            sph: None,
+            seconds_sph: None,
         });
+    }
+    if sph_runs {
+        let order: Vec<usize> = (0..plans.len()).collect();
+        let runs = run_plans(&plans, &order, &reference, threads, progress)?;
+        for (row, r) in rows.iter_mut().zip(runs) {
+            row.seconds_sph = Some(r.output.stats.wall_seconds);
+            row.sph = Some(r.metrics);
+        }
     }
     Ok(rows)
 }
