@@ -596,8 +596,8 @@ mod tests {
                 continue;
             }
             let l = correction_matrix(&nl, &view, a);
-            for i in 0..3 {
-                assert_relative_eq!(l[i], lmat[a][i], max_relative = 1e-12, epsilon = 1e-12);
+            for (li, lpi) in l.iter().zip(&lmat[a]) {
+                assert_relative_eq!(*li, *lpi, max_relative = 1e-12, epsilon = 1e-12);
             }
             let (mut gx, mut gz) = (0.0, 0.0);
             for j in nl.range(a) {
