@@ -591,12 +591,12 @@ mod tests {
         let prm_kgc = Params { kgc: true, ..prm };
         pass_a(&prm_kgc, &nl, &pt, &view, &mut pa, &mut stress, &mut lmat);
         let (mut worst_c, mut worst_plain): (f64, f64) = (0.0, 0.0);
-        for a in 0..pt.len() {
+        for (a, la) in lmat.iter().enumerate() {
             if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 {
                 continue;
             }
             let l = correction_matrix(&nl, &view, a);
-            for (li, lpi) in l.iter().zip(&lmat[a]) {
+            for (li, lpi) in l.iter().zip(la) {
                 assert_relative_eq!(*li, *lpi, max_relative = 1e-12, epsilon = 1e-12);
             }
             let (mut gx, mut gz) = (0.0, 0.0);
