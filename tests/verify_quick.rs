@@ -7,8 +7,8 @@
 //!   of the case, `verify.e_u`), the plane-flux total stress matches the
 //!   linear law ρgS0(H − z) (E_τ ≤ `verify.e_tau`), the flow is steady, and
 //!   `verify` exits 0;
-//! * the paper's plain scheme on the same run is at least 3× worse in E_u
-//!   and carries at least 3× the pressure-pair share of mid-depth shear —
+//! * the paper's plain scheme on the same run is at least 8× worse in E_u
+//!   and carries at least 10× the pressure-pair share of mid-depth shear —
 //!   the counter-example the default scheme fixes;
 //! * the SPS closure carries far less modelled stress than the mixing length
 //!   (ratio < 0.2 at mid-depth);
@@ -117,19 +117,22 @@ fn quick_verify_default_paper_sps_and_start_independence() {
         "verify --quick failed: {:?}",
         summary["failures"]
     );
-    // the paper scheme, same start, same time
+    // the paper scheme, same start, same time. Issue 5 asked for a third;
+    // measured (kernel-gradient-corrected default, docs/validation.md §3):
+    // E_u 0.027 vs 0.356 (1/13) and pressure share ≈ 0 vs 0.61. Bounds:
+    // the measured ratios with a margin of 1.6x (E_u) and 6x (share).
     let e_paper = metric(paper, "e_u");
     assert!(
-        e_u <= e_paper / 3.0,
-        "default E_u {e_u} not a third of the paper scheme's {e_paper}"
+        e_u <= e_paper / 8.0,
+        "default E_u {e_u} not an eighth of the paper scheme's {e_paper}"
     );
     let (s_def, s_paper) = (
         metric(def, "pressure_share_mid"),
         metric(paper, "pressure_share_mid"),
     );
     assert!(
-        s_def <= s_paper / 3.0,
-        "default pressure share {s_def} not a third of the paper scheme's {s_paper}"
+        s_def.abs() <= s_paper / 10.0,
+        "default pressure share {s_def} not a tenth of the paper scheme's {s_paper}"
     );
     // SPS carries far less modelled stress than the mixing length
     let ratio = metric(sps, "model_stress_mid") / metric(def, "model_stress_mid");

@@ -59,7 +59,7 @@ fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let case = args.case.load_for_sph()?;
-    super::warn_sound_speed(&case, v);
+    super::warn_sph_settings(&case, v);
     if args.spacings.is_empty() || args.spacings.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
         return Err(
             InputError("--spacings: give positive spacings in m, e.g. 0.004,0.002".into()).into(),
@@ -103,6 +103,9 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         "pressure share (mid)",
         "ν_num (mid) m²/s",
         "steps",
+        "t_end s",
+        "µs/step",
+        "wall s per physical s",
         "wall s",
     ];
     let table: Vec<Vec<String>> = rows
@@ -121,11 +124,15 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
                 format!("{:.3}", m.pressure_share_mid),
                 format!("{:.2e}", m.nu_numerical_mid),
                 r.steps.to_string(),
+                format!("{:.1}", r.t_end),
+                format!("{:.0}", 1e6 * r.wall_seconds / r.steps.max(1) as f64),
+                format!("{:.1}", r.wall_seconds / r.t_end),
                 format!("{:.1}", r.wall_seconds),
             ]
         })
         .collect();
     report.table("Errors under refinement", &headers, &table);
+    targets(&mut report, &rows);
     let mut series = Vec::new();
     for s in &schemes {
         let mine: Vec<_> = rows.iter().filter(|r| r.scheme == s.label).collect();
@@ -183,5 +190,59 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             eprintln!("FAIL: {r}");
         }
         Err(ToleranceFailed(format!("{} convergence check(s) failed", reasons.len())).into())
+    }
+}
+
+/// The targets of issue 5 for the default scheme, reported (not gating):
+/// E_u ≤ 0.05 at 4 mm and ≤ 0.03 at 2 mm, pressure-pair share of mid-depth
+/// shear ≤ 10 % at 2 mm, plane-flux total within 5 % of ρgS0(H − z), and a
+/// cost per physical second at most 2× the `paper` scheme's at the same d_p.
+fn targets(report: &mut Report, rows: &[harness::ConvergeRow]) {
+    let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
+    for r in rows.iter().filter(|r| r.scheme == "default") {
+        let mm = r.dp * 1e3;
+        let m = &r.metrics;
+        let bound = if near(r.dp, 0.004) {
+            Some(0.05)
+        } else if near(r.dp, 0.002) {
+            Some(0.03)
+        } else {
+            None
+        };
+        if let Some(b) = bound {
+            report.check(Check::at_most(format!("E_u at d_p = {mm} mm"), m.e_u, b).target());
+        }
+        if near(r.dp, 0.002) {
+            report.check(
+                Check::at_most(
+                    format!("pressure-pair share of mid-depth shear at d_p = {mm} mm"),
+                    m.pressure_share_mid,
+                    0.10,
+                )
+                .target(),
+            );
+        }
+        report.check(
+            Check::at_most(
+                format!("E_τ plane-flux total at d_p = {mm} mm"),
+                m.e_tau_total,
+                0.05,
+            )
+            .target(),
+        );
+        if let Some(p) = rows
+            .iter()
+            .find(|p| p.scheme == "paper" && near(p.dp, r.dp))
+        {
+            let ratio = (r.wall_seconds / r.t_end) / (p.wall_seconds / p.t_end);
+            report.check(
+                Check::at_most(
+                    format!("cost per physical second / paper scheme's at d_p = {mm} mm"),
+                    ratio,
+                    2.0,
+                )
+                .target(),
+            );
+        }
     }
 }

@@ -146,9 +146,19 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 /// (density errors ~ Ma² <= 1 %). The 1-D steady maximum velocity of the
 /// case is the expected one; warn (not refuse: a spin-up from rest never
 /// gets there quickly) when c0 is below 10 × it.
-pub fn warn_sound_speed(case: &Case, v: Verbosity) {
+pub fn warn_sph_settings(case: &Case, v: Verbosity) {
     if v == Verbosity::Quiet {
         return;
+    }
+    if case.sph.kernel == physics::KernelKind::Cubic
+        && case.sph.kernel_correction == physics::KernelCorrection::Pressure
+    {
+        eprintln!(
+            "warning: sph.kernel_correction = \"pressure\" with sph.kernel = \"cubic\": with \
+             ~21 neighbours the corrected gradient is ill-conditioned and a still layer does \
+             not stay still (docs/validation.md §4); use sph.kernel = \"wendland\" with \
+             sph.smoothing_ratio = 2, or --set sph.kernel_correction=off"
+        );
     }
     if let Ok(s) = ::column::solve_steady(case) {
         let u = s.summary.u_max;

@@ -135,7 +135,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
     let t_end = args.t_end.unwrap_or(case.sph.t_end);
-    super::warn_sound_speed(&case, v);
+    super::warn_sph_settings(&case, v);
     if t_end <= case.sph.average_from && v != Verbosity::Quiet {
         // legitimate for a spin-up to be resumed later with a longer --t-end
         eprintln!(

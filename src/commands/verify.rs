@@ -40,7 +40,7 @@ pub struct Args {
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let case = args.case.load_for_sph()?;
-    super::warn_sound_speed(&case, v);
+    super::warn_sph_settings(&case, v);
     if !(args.start_scale.is_finite() && (0.0..=3.0).contains(&args.start_scale)) {
         return Err(super::InputError(format!(
             "--start-scale = {}: allowed 0 <= S <= 3",

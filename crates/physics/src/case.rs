@@ -346,6 +346,36 @@ impl Case {
         self.sph.smoothing_ratio * self.sph.particle_spacing
     }
 
+    /// One line naming the SPH scheme (kernel, pressure term, correction,
+    /// shifting, δ-SPH, wall), for reports.
+    pub fn scheme_summary(&self) -> String {
+        let s = &self.sph;
+        let kernel = match s.kernel {
+            KernelKind::Cubic => "cubic spline",
+            KernelKind::Wendland => "Wendland C2",
+        };
+        let pressure = match s.pressure_gradient {
+            PressureGradient::Paper => "symmetric pressure term".to_string(),
+            PressureGradient::Difference => "difference pressure term".to_string(),
+            PressureGradient::HydrostaticSplit => format!(
+                "symmetric pressure term on P − β ρ0 g (H − z), β = {}",
+                s.split_fraction
+            ),
+        };
+        let correction = match s.kernel_correction {
+            KernelCorrection::Off => "",
+            KernelCorrection::Pressure => " with Bonet–Lok kernel-gradient correction",
+        };
+        let wall = match s.wall {
+            WallKind::Adami => "Adami",
+            WallKind::Dbc => "DBC",
+        };
+        format!(
+            "{kernel}, h = {} d_p, {pressure}{correction}, shifting {}, δ-SPH {}, {wall} walls",
+            s.smoothing_ratio, s.shifting, s.density_diffusion
+        )
+    }
+
     /// Wall-particle layers needed to cover the kernel support 2h (at least 3).
     pub fn wall_layers(&self) -> usize {
         ((2.0 * self.sph.smoothing_ratio - 1e-9).ceil() as usize).max(3)

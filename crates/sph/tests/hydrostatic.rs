@@ -4,9 +4,10 @@
 
 use physics::Case;
 
-fn still(kernel: &str, ratio: &str, wall: &str) -> Case {
+fn still(kernel: &str, ratio: &str, wall: &str, correction: &str) -> Case {
     Case::paper()
         .with_overrides(&[
+            &format!("sph.kernel_correction={correction}"),
             "sph.particle_spacing=0.004",
             &format!("sph.kernel={kernel}"),
             &format!("sph.smoothing_ratio={ratio}"),
@@ -77,13 +78,16 @@ fn check(case: &Case, u_limit: f64) {
 
 #[test]
 fn still_layer_wendland_adami() {
-    check(&still("wendland", "2.0", "adami"), 0.005);
+    // the default scheme (kernel-gradient-corrected pressure term)
+    check(&still("wendland", "2.0", "adami", "pressure"), 0.005);
 }
 
 #[test]
 fn still_layer_cubic_adami() {
     // the cubic spline with h = 1.3 d_p lets the resting lattice rearrange
     // slowly (max |u| ≈ 0.04 m/s after 1 s, Ma ≈ 0.0025); the pressure
-    // stays hydrostatic
-    check(&still("cubic", "1.3", "adami"), 0.06);
+    // stays hydrostatic. This is the paper's plain scheme: with the kernel
+    // correction the 21-neighbour cubic layer does not stay still (max |u|
+    // 0.15 m/s after 0.5 s, measured), so the CLI warns against that pair.
+    check(&still("cubic", "1.3", "adami", "off"), 0.06);
 }

@@ -654,15 +654,7 @@ fn build_report(
         .setting("d_p", format!("{} m", case.sph.particle_spacing))
         .setting(
             "default scheme",
-            format!(
-                "{:?} kernel, h = {} d_p, pressure gradient {:?}, shifting {}, δ-SPH {}, wall {:?}",
-                case.sph.kernel,
-                case.sph.smoothing_ratio,
-                case.sph.pressure_gradient,
-                case.sph.shifting,
-                case.sph.density_diffusion,
-                case.sph.wall
-            ),
+            case.scheme_summary(),
         )
         .setting(
             "start",
@@ -938,6 +930,8 @@ pub struct ConvergeRow {
     pub steps: u64,
     /// Mean time step (s).
     pub dt: f64,
+    /// Physical end time (s).
+    pub t_end: f64,
 }
 
 /// A scheme for [`converge`]: label and case overrides.
@@ -1018,6 +1012,7 @@ pub fn converge(
             wall_seconds: r.output.stats.wall_seconds,
             steps: r.output.stats.total_steps,
             dt: r.output.stats.t / r.output.stats.total_steps.max(1) as f64,
+            t_end: r.output.stats.t,
             metrics: r.metrics,
         })
         .collect();

@@ -824,6 +824,17 @@ pub fn convergence_svg(plot: &ConvergencePlot) -> Result<String, PlotError> {
 const WIDTH: u32 = 960;
 const HEIGHT: u32 = 640;
 const PANEL: u32 = 290;
+/// Caption font size: 20 px, smaller for long titles so they fit the
+/// plot area (≈ 64 characters at 20 px).
+fn caption_size(title: &str) -> u32 {
+    let n = title.chars().count() as u32;
+    if n <= 64 {
+        20
+    } else {
+        (20 * 64 / n).max(12)
+    }
+}
+
 const FONT: &str = "sans-serif";
 
 /// Okabe–Ito colour-blind-safe palette (black first), then a grey.
@@ -1078,7 +1089,7 @@ impl Chart {
         Y::CoordDescType: ValueFormatter<f64>,
     {
         let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, (FONT, 20))
+            .caption(&self.title, (FONT, caption_size(&self.title)))
             .margin(12)
             .x_label_area_size(48)
             .y_label_area_size(78)
