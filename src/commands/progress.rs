@@ -13,6 +13,7 @@ pub struct SphBars {
     verbose: bool,
     multi: MultiProgress,
     bars: HashMap<String, ProgressBar>,
+    q_ref: Option<f64>,
 }
 
 impl SphBars {
@@ -22,7 +23,14 @@ impl SphBars {
             verbose: v == Verbosity::Verbose,
             multi: MultiProgress::new(),
             bars: HashMap::new(),
+            q_ref: None,
         }
+    }
+
+    /// Also show q as a fraction of this reference discharge (the 1-D q).
+    pub fn with_reference(mut self, q: Option<f64>) -> SphBars {
+        self.q_ref = q;
+        self
     }
 
     /// Update (creating if needed) the bar of `label`.
@@ -49,8 +57,11 @@ impl SphBars {
             b
         });
         bar.set_position((1000.0 * p.t / p.t_end.max(1e-12)).clamp(0.0, 1000.0) as u64);
+        let rel = self
+            .q_ref
+            .map_or(String::new(), |q| format!(" ({:.3} of 1-D)", p.q / q));
         bar.set_message(format!(
-            "t {:.2}/{:.2} s, q {:.4e} m²/s, {:.2} M p-steps/s",
+            "t {:.2}/{:.2} s, q {:.4e} m²/s{rel}, {:.2} M p-steps/s",
             p.t,
             p.t_end,
             p.q,

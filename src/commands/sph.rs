@@ -9,6 +9,7 @@ use std::sync::Arc;
 use anyhow::Context;
 use serde::Serialize;
 
+use super::progress::SphBars;
 use super::{out_dir, write_file, CaseArgs, InputError, Verbosity};
 
 const EXAMPLES: &str = "\
@@ -160,36 +161,11 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         std::fs::create_dir_all(out.join("vtk"))
             .with_context(|| format!("cannot create {}", out.join("vtk").display()))?;
     }
-    let bar = if v.progress_bars() {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:30} t = {msg} [{elapsed_precise}, eta {eta}]",
-            )
-            .expect("valid template"),
-        );
-        Some(b)
-    } else {
-        None
-    };
     let q1 = steady.as_ref().map(|s| s.summary.q);
-    let mut report = |p: &sph::Progress| {
-        if let Some(b) = &bar {
-            b.set_position((1000.0 * p.t / p.t_end).min(1000.0) as u64);
-            let rel = q1.map_or(String::new(), |q| format!(" ({:.3} of 1-D)", p.q / q));
-            b.set_message(format!(
-                "{:.3}/{:.1} s, q = {:.4e} m^2/s{rel}, {:.2} M particle-steps/s",
-                p.t,
-                p.t_end,
-                p.q,
-                p.particle_steps_per_second / 1e6
-            ));
-        }
-    };
-    let result = sph::run(&case, &opts, &mut report);
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    let mut bars = SphBars::new(v).with_reference(q1);
+    let label = case.name.clone();
+    let result = sph::run(&case, &opts, &mut |p| bars.update(&label, p));
+    bars.finish();
     let res = result.with_context(|| format!("SPH run of case `{}`", case.name))?;
     write_file(&out.join("profile.csv"), res.profile.to_csv().as_bytes())?;
     write_file(

@@ -544,3 +544,36 @@ pub fn check_blow_up(s: &Solver, limit: f64) -> Result<(), SphError> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod trend_tests {
+    use super::*;
+
+    fn rows(t: &[f64], q: impl Fn(f64) -> f64) -> Vec<HistoryRow> {
+        t.iter()
+            .map(|&t| HistoryRow {
+                t,
+                q: q(t),
+                kinetic_energy: 0.0,
+                u_max: 0.0,
+                density_spread: 0.0,
+                dt: 0.0,
+                z_mean: 0.0,
+            })
+            .collect()
+    }
+
+    /// q = 0.01 (1 + 0.001 t) sampled at t = 0..100: over t ≥ 80 the
+    /// least-squares slope is exact, so trend = 1e-5 · 20 / mean(q).
+    #[test]
+    fn trend_of_linear_series_is_exact() {
+        let t: Vec<f64> = (0..=100).map(f64::from).collect();
+        let (tr, qm) = trend(&rows(&t, |t| 0.01 * (1.0 + 0.001 * t)), 80.0);
+        approx::assert_abs_diff_eq!(qm, 0.01 * 1.09, epsilon = 1e-15);
+        approx::assert_abs_diff_eq!(tr, 1e-5 * 20.0 / 0.0109, epsilon = 1e-12);
+        let (flat, _) = trend(&rows(&t, |_| 0.02), 50.0);
+        assert_eq!(flat, 0.0);
+        // too few samples in the window: not a number, so never "steady"
+        assert!(trend(&rows(&t, |_| 0.02), 99.5).0.is_nan());
+    }
+}

@@ -652,10 +652,7 @@ fn build_report(
             },
         )
         .setting("d_p", format!("{} m", case.sph.particle_spacing))
-        .setting(
-            "default scheme",
-            case.scheme_summary(),
-        )
+        .setting("default scheme", case.scheme_summary())
         .setting(
             "start",
             format!("{} × the steady 1-D profile", opts.start_scale),

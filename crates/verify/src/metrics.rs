@@ -5,7 +5,6 @@
 //! * [`e_u`], [`e_tau`] — the harness metrics E_u and E_τ over binned SPH
 //!   profiles, built on the general [`binned_relative_l2`];
 //! * [`observed_order`], [`decreasing`] — convergence under refinement;
-//! * [`relative_trend`] — steadiness of a discharge series q(t);
 //! * [`share`] — share of one stress component (e.g. the numerical
 //!   pressure-pair flux) in the total;
 //! * [`Interpolator`] — piecewise-linear 1-D profile as a reference function.
@@ -14,7 +13,6 @@
 //! E_u = ‖u_sph − u_1d‖₂ / ‖u_1d‖₂   over bins with 0 < z < H − 2h              (4.1)
 //! E_τ = ‖τ_sph − τ_lin‖₂ / ‖τ_lin‖₂ over bins with z_b + R_k < z < H − 2h      (4.2)
 //! p   = d ln E / d ln d_p  (least squares);  p_i = ln(E_i/E_i+1) / ln(d_i/d_i+1) (4.3)
-//! trend = (dq/dt) · T / mean(q)   over the last window T of q(t)                (4.4)
 //! ```
 //!
 //! No function here returns NaN: empty inputs, zero reference norms and
@@ -420,80 +418,6 @@ pub fn decreasing(err: &[f64]) -> bool {
     !err.is_empty() && err.iter().all(|e| e.is_finite()) && err.windows(2).all(|w| w[1] < w[0])
 }
 
-/// Relative trend of a series over its last window, eq (4.4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Trend {
-    /// slope · T / mean (-): relative change over the window; the steadiness measure.
-    pub relative: f64,
-    /// Least-squares slope (units of q per second).
-    pub slope: f64,
-    /// Mean over the window (units of q).
-    pub mean: f64,
-    /// Window length T used (s): the requested one, or the span of the data when shorter.
-    pub window: f64,
-    /// First time in the window (s).
-    pub t_from: f64,
-    /// Last time (s).
-    pub t_to: f64,
-    /// Samples in the window.
-    pub samples: usize,
-}
-
-/// Steadiness of a series `q` at times `t` (s): the least-squares slope of the
-/// samples with t ≥ t_last − `window` (s), times the window, over their mean,
-/// eq (4.4). For a discharge q(t) (m²/s), |relative| below the case's
-/// `verify.steadiness` means steady.
-///
-/// Non-finite samples are errors (a blown-up run is not steady). Errors also
-/// when fewer than two samples fall in the window, their times are all equal,
-/// the mean is zero, or `window` is not positive.
-pub fn relative_trend(t: &[f64], q: &[f64], window: f64) -> Result<Trend, MetricError> {
-    check_len("q (vs t)", q.len(), t.len())?;
-    if t.is_empty() {
-        return Err(MetricError::Empty {
-            what: "time series",
-        });
-    }
-    if !(window > 0.0 && window.is_finite()) {
-        return Err(MetricError::NotPositive {
-            what: "window",
-            index: 0,
-            value: window,
-        });
-    }
-    check_finite("t", t)?;
-    check_finite("q", q)?;
-    let t_to = t.iter().fold(f64::NEG_INFINITY, |m, &x| m.max(x));
-    let start = t_to - window;
-    let (tw, qw): (Vec<f64>, Vec<f64>) = t
-        .iter()
-        .zip(q)
-        .filter(|(&ti, _)| ti >= start)
-        .map(|(&ti, &qi)| (ti, qi))
-        .unzip();
-    if tw.len() < 2 {
-        return Err(MetricError::Empty {
-            what: "trend needs at least two samples in the window",
-        });
-    }
-    let t_from = tw.iter().fold(f64::INFINITY, |m, &x| m.min(x));
-    let (slope, _) = fit_line(&tw, &qw, "trend (all times equal)")?;
-    let mean = qw.iter().sum::<f64>() / qw.len() as f64;
-    if mean == 0.0 {
-        return Err(MetricError::ZeroReference { what: "mean of q" });
-    }
-    let span = window.min(t_to - t_from);
-    Ok(Trend {
-        relative: slope * span / mean,
-        slope,
-        mean,
-        window: span,
-        t_from,
-        t_to,
-        samples: tw.len(),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -670,33 +594,5 @@ mod tests {
         assert!(!decreasing(&[0.1, f64::NAN]));
         assert!(!decreasing(&[]));
         assert!(decreasing(&[0.3]));
-    }
-
-    #[test]
-    fn trend_of_linear_series() {
-        // q = 0.01 (1 + 0.001 t), t = 0..100 step 1; window 20 s (t = 80..100)
-        let t: Vec<f64> = (0..=100).map(|i| i as f64).collect();
-        let q: Vec<f64> = t.iter().map(|t| 0.01 * (1.0 + 0.001 * t)).collect();
-        let tr = relative_trend(&t, &q, 20.0).unwrap();
-        assert_eq!(tr.samples, 21);
-        assert_abs_diff_eq!(tr.slope, 1e-5, epsilon = 1e-15);
-        assert_abs_diff_eq!(tr.mean, 0.01 * 1.09, epsilon = 1e-15);
-        assert_abs_diff_eq!(tr.relative, 1e-5 * 20.0 / 0.0109, epsilon = 1e-12);
-        // constant series is exactly steady
-        let tr = relative_trend(&t, &vec![0.02; t.len()], 10.0).unwrap();
-        assert_eq!(tr.relative, 0.0);
-        // window longer than the data: span of the data is used
-        let tr = relative_trend(&t, &q, 1000.0).unwrap();
-        assert_eq!(tr.window, 100.0);
-        assert_eq!(tr.samples, 101);
-    }
-
-    #[test]
-    fn trend_errors() {
-        assert!(relative_trend(&[], &[], 1.0).is_err());
-        assert!(relative_trend(&[0.0, 1.0], &[1.0, f64::NAN], 1.0).is_err());
-        assert!(relative_trend(&[0.0, 1.0], &[0.0, 0.0], 2.0).is_err());
-        assert!(relative_trend(&[0.0, 1.0], &[1.0, 1.0], 0.0).is_err());
-        assert!(relative_trend(&[0.0, 1.0, 2.0], &[1.0, 1.0, 1.0], 0.5).is_err());
     }
 }
