@@ -110,3 +110,20 @@ fn blow_up_exits_3_naming_step_and_particle() {
     );
     let _ = std::fs::remove_dir_all(&out);
 }
+
+#[test]
+fn resume_without_checkpoint_is_bad_input_and_creates_nothing() {
+    let dir = tmp("no-checkpoint");
+    let o = roughbed()
+        .args(["sph", "-q", "--resume"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--resume") && err.contains("checkpoint.bin"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "--resume created {}", dir.display());
+}

@@ -100,6 +100,18 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             return Err(InputError(format!("--vtk-every {e}: must be a time > 0 (s)")).into());
         }
     }
+    if let Some(r) = &args.resume {
+        let file = r.join(sph::checkpoint::FILE);
+        if !file.is_file() {
+            return Err(InputError(format!(
+                "--resume {}: no checkpoint there ({} not found); start the run with --out {} first",
+                r.display(),
+                file.display(),
+                r.display()
+            ))
+            .into());
+        }
+    }
     let out = match (&args.out, &args.resume) {
         (Some(o), _) => out_dir(Some(o), "sph", &case)?,
         (None, Some(r)) => out_dir(Some(r), "sph", &case)?,
