@@ -33,7 +33,8 @@ pub struct Args {
     /// Output directory (default out/converge-<case>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Worker threads.
+    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
+    /// (one per thread; results do not depend on it)
     #[arg(long)]
     pub threads: Option<usize>,
 }

@@ -33,7 +33,8 @@ pub struct Args {
     /// Print the table as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Worker threads.
+    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
+    /// (one per thread; results do not depend on it)
     #[arg(long)]
     pub threads: Option<usize>,
 }

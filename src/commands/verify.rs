@@ -33,7 +33,8 @@ pub struct Args {
     /// Skip the SPS run.
     #[arg(long)]
     pub no_sps: bool,
-    /// Worker threads (default: all cores).
+    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
+    /// (one per thread; results do not depend on it)
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 }
