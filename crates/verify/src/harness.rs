@@ -1113,3 +1113,48 @@ pub fn sweep(
     }
     Ok(rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn laminar() -> Case {
+        let text = physics::BUNDLED_CASES
+            .iter()
+            .find(|(n, _)| *n == "laminar")
+            .expect("bundled laminar case")
+            .1;
+        Case::from_toml(text, "laminar", &[]).unwrap()
+    }
+
+    /// Side-by-side runs give the same results, in plan order, as one after
+    /// the other (the SPH result does not depend on the thread count).
+    #[test]
+    fn side_by_side_runs_equal_sequential_runs_in_plan_order() {
+        let case = laminar();
+        let reference = Reference::new(&case, 1.0, 0.0).unwrap();
+        let plans: Vec<RunPlan> = ["0.0005", "0.001"]
+            .iter()
+            .map(|dp| RunPlan {
+                label: format!("d_p {dp}"),
+                case: case
+                    .with_overrides(&[&format!("sph.particle_spacing={dp}")])
+                    .unwrap(),
+                start_scale: 1.0,
+                average_from: 0.02,
+                t_end: 0.04,
+                threads: None,
+                out_dir: None,
+            })
+            .collect();
+        let one = run_plans(&plans, &[0, 1], &reference, Some(1), &mut |_, _| {}).unwrap();
+        let two = run_plans(&plans, &[1, 0], &reference, Some(2), &mut |_, _| {}).unwrap();
+        assert!(one[0].output.stats.total_steps > 10);
+        for (a, b) in one.iter().zip(&two) {
+            assert_eq!(a.label, b.label);
+            assert_eq!(a.output.history, b.output.history);
+            assert_eq!(a.output.profile.u, b.output.profile.u);
+        }
+        assert_eq!(two[0].case.sph.particle_spacing, 0.0005);
+    }
+}
