@@ -246,7 +246,7 @@ fn bad_checkpoints_are_refused_and_left_untouched() {
     resume(&[], &["not a roughbed SPH checkpoint"]);
     // no checkpoint
     std::fs::remove_file(&ck).unwrap();
-    resume(&[], &["checkpoint.bin", "cannot read"]);
+    resume(&[], &["checkpoint.bin", "not found", "--resume"]);
 
     // the intact file resumes
     std::fs::write(&ck, &good).unwrap();

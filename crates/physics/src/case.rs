@@ -251,10 +251,47 @@ pub struct Case {
     pub column: ColumnSettings,
     pub sph: SphSettings,
     pub verify: VerifySettings,
+    /// Where each key's value came from (`file:line`, `--set ...`), for the
+    /// messages of checks made after parsing ([`Case::check_sph`]). Not part
+    /// of the case's value: ignored by `==`, not serialised.
+    #[serde(skip)]
+    pub origins: KeyOrigins,
 }
 
 /// Where each key's value came from, for error messages.
 type Origins = BTreeMap<String, String>;
+
+/// [`Origins`] that compare equal whatever they hold (a case's value does
+/// not depend on where it was written).
+#[derive(Debug, Clone, Default)]
+pub struct KeyOrigins(Origins);
+
+impl PartialEq for KeyOrigins {
+    fn eq(&self, _: &KeyOrigins) -> bool {
+        true
+    }
+}
+
+impl KeyOrigins {
+    /// Origin of `key`, or "default (paper case)" for a key the case file did
+    /// not set.
+    pub fn of(&self, key: &str) -> String {
+        origin_of(&self.0, key)
+    }
+}
+
+/// `x` rounded to 9 significant digits, so that messages print 0.2009, not
+/// 0.20090000000000002.
+fn tidy(x: f64) -> f64 {
+    format!("{x:.8e}").parse().unwrap_or(x)
+}
+
+fn origin_of(origins: &Origins, key: &str) -> String {
+    origins
+        .get(key)
+        .cloned()
+        .unwrap_or_else(|| "default (paper case)".into())
+}
 
 impl Case {
     /// The embedded paper case.
@@ -298,7 +335,19 @@ impl Case {
     /// This case with `KEY=VALUE` overrides applied, re-validated.
     pub fn with_overrides(&self, overrides: &[&str]) -> Result<Case, CaseError> {
         let text = self.to_toml();
-        Case::from_toml(&text, &format!("case `{}`", self.name), overrides)
+        let mut case = Case::from_toml(&text, &format!("case `{}`", self.name), overrides)?;
+        // keys not overridden keep where they came from
+        for (k, v) in &self.origins.0 {
+            if !case
+                .origins
+                .0
+                .get(k)
+                .is_some_and(|o| o.starts_with("--set"))
+            {
+                case.origins.0.insert(k.clone(), v.clone());
+            }
+        }
+        Ok(case)
     }
 
     /// The resolved case as TOML (every key).
@@ -389,7 +438,7 @@ impl Case {
         let sph = &self.sph;
         let height = self.column_height();
         let invalid = |key: &str, value: f64, allowed: String| CaseError::Invalid {
-            origin: format!("case `{}`", self.name),
+            origin: self.origins.of(key),
             key: key.into(),
             value: value.to_string(),
             allowed,
@@ -399,9 +448,10 @@ impl Case {
                 "sph.particle_spacing",
                 sph.particle_spacing,
                 format!(
-                    "out of range: at least 10 particles over flow.depth - bed.level = {height} m \
+                    "out of range: at least 10 particles over flow.depth - bed.level = {} m \
                      are needed, i.e. sph.particle_spacing <= {} m",
-                    height / 10.0
+                    tidy(height),
+                    tidy(height / 10.0)
                 ),
             ));
         }
@@ -416,7 +466,7 @@ impl Case {
                     "must be a whole number (>= 4) of sph.particle_spacing = {} m; \
                      nearest allowed: {} m",
                     sph.particle_spacing,
-                    cells_in_length.round().max(4.0) * sph.particle_spacing
+                    tidy(cells_in_length.round().max(4.0) * sph.particle_spacing)
                 ),
             ));
         }
@@ -426,9 +476,10 @@ impl Case {
                 "sph.length",
                 sph.length,
                 format!(
-                    "must be at least twice the kernel support 2h = {support} m, \
+                    "must be at least twice the kernel support 2h = {} m, \
                      i.e. >= {} m",
-                    2.0 * support
+                    tidy(support),
+                    tidy(2.0 * support)
                 ),
             ));
         }
@@ -536,6 +587,7 @@ impl Case {
             column,
             sph,
             verify,
+            origins: KeyOrigins(origins.clone()),
         })
     }
 }
@@ -584,10 +636,7 @@ impl Reader<'_> {
     }
 
     fn origin(&self, key: &str) -> String {
-        self.origins
-            .get(key)
-            .cloned()
-            .unwrap_or_else(|| "default (paper case)".into())
+        origin_of(self.origins, key)
     }
 
     fn invalid(&self, key: &str, allowed: String) -> CaseError {
@@ -840,6 +889,42 @@ fn syntax_origin(origin: &str, text: &str, e: &toml::de::Error) -> String {
 
 #[cfg(test)]
 mod tests {
+
+    /// SPH-only checks run after parsing and still name where the value was
+    /// written: the file and line, the --set, or the paper-case default —
+    /// also after `with_overrides` of other keys.
+    #[test]
+    fn sph_checks_name_the_file_line_of_the_key() {
+        let text = "name = \"t\"\n[sph]\nparticle_spacing = 0.0041\nlength = 0.2\n";
+        let c = Case::from_toml(text, "t.toml", &[]).unwrap();
+        let m = c.check_sph().unwrap_err().to_string();
+        assert!(m.contains("t.toml:4") && m.contains("0.2009 m"), "{m}");
+        let m = c
+            .with_overrides(&["flow.slope=0.003"])
+            .unwrap()
+            .check_sph()
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("t.toml:4"), "{m}");
+        let m = Case::from_toml(
+            "name = \"t\"\n[sph]\nparticle_spacing = 0.0041\n",
+            "t.toml",
+            &[],
+        )
+        .unwrap()
+        .check_sph()
+        .unwrap_err()
+        .to_string();
+        assert!(m.contains("default (paper case)"), "{m}");
+        let m = c
+            .with_overrides(&["sph.length=0.3"])
+            .unwrap()
+            .check_sph()
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("--set sph.length=0.3"), "{m}");
+    }
+
     use super::*;
 
     fn err(overrides: &[&str]) -> String {
