@@ -17,7 +17,8 @@ use super::{out_dir, CaseArgs, InputError, ToleranceFailed, Verbosity};
   roughbed converge --schemes default,paper,wendland-only=sph.shifting=0
 
 A scheme is `default`, `paper`, or NAME=KEY=VALUE[;KEY=VALUE...] (case overrides).
-Exit status 4 when the errors of a scheme do not decrease under refinement.")]
+Exit status 4 when the errors of the default scheme do not decrease under refinement
+(other schemes are reported, not gated).")]
 pub struct Args {
     #[command(flatten)]
     pub case: CaseArgs,
@@ -149,11 +150,18 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
                     format!("observed order of {what} ({})", s.label),
                     format!("{order:.2}"),
                 );
-                report.check(Check::condition(
+                let check = Check::condition(
                     format!("{what} decreases under refinement ({})", s.label),
                     metrics::decreasing(e),
-                    format!("{e:?}"),
-                ));
+                    format!("{:?}", e.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()),
+                );
+                // only the case's own (default) scheme must converge; the
+                // others (the paper's plain form above all) are reported
+                report.check(if s.label == "default" {
+                    check
+                } else {
+                    check.target()
+                });
             }
         }
         series.push(ConvergenceSeries {
