@@ -153,7 +153,10 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
                 let check = Check::condition(
                     format!("{what} decreases under refinement ({})", s.label),
                     metrics::decreasing(e),
-                    format!("{:?}", e.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()),
+                    format!(
+                        "{:?}",
+                        e.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()
+                    ),
                 );
                 // only the case's own (default) scheme must converge; the
                 // others (the paper's plain form above all) are reported
