@@ -889,6 +889,7 @@ fn syntax_origin(origin: &str, text: &str, e: &toml::de::Error) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
 
     /// SPH-only checks run after parsing and still name where the value was
     /// written: the file and line, the --set, or the paper-case default —
@@ -924,8 +925,6 @@ mod tests {
             .to_string();
         assert!(m.contains("--set sph.length=0.3"), "{m}");
     }
-
-    use super::*;
 
     fn err(overrides: &[&str]) -> String {
         Case::paper()

@@ -970,8 +970,10 @@ pub fn converge(
     let reference = Reference::new(case, start_scale, case.sph.t_end)?;
     let (average_from, t_end) = timing(case, &reference);
     let mut plans = Vec::new();
+    let mut labels = Vec::new();
     for scheme in schemes {
         for &dp in spacings {
+            labels.push(scheme.label.clone());
             let mut sets: Vec<String> = scheme.overrides.clone();
             sets.push(format!("sph.particle_spacing={dp}"));
             let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
@@ -998,13 +1000,9 @@ pub fn converge(
     let runs = run_plans(&plans, &order, &reference, threads, progress)?;
     let rows = runs
         .into_iter()
-        .map(|r| ConvergeRow {
-            scheme: r
-                .label
-                .split(" d_p=")
-                .next()
-                .unwrap_or_default()
-                .to_string(),
+        .zip(labels)
+        .map(|(r, scheme)| ConvergeRow {
+            scheme,
             dp: r.case.sph.particle_spacing,
             wall_seconds: r.output.stats.wall_seconds,
             steps: r.output.stats.total_steps,
