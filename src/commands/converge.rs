@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_values_t = vec!["default".to_string()])]
     pub schemes: Vec<String>,
     /// Start scale of the SPH runs (× the steady 1-D profile).
-    #[arg(long, default_value_t = 0.7)]
+    #[arg(long, default_value_t = 0.85)]
     pub start_scale: f64,
     /// Output directory (default out/converge-<case>).
     #[arg(long, value_name = "DIR")]

@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long)]
     pub sph: bool,
     /// Start scale of the SPH runs.
-    #[arg(long, default_value_t = 0.7)]
+    #[arg(long, default_value_t = 0.85)]
     pub start_scale: f64,
     /// Output directory (default out/sweep-<case>).
     #[arg(long, value_name = "DIR")]

@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Start the SPH runs from this multiple of the steady 1-D profile.
-    #[arg(long, default_value_t = 0.7, value_name = "S")]
+    #[arg(long, default_value_t = 0.85, value_name = "S")]
     pub start_scale: f64,
     /// Skip the paper-scheme run.
     #[arg(long)]

@@ -121,6 +121,17 @@ pub enum KernelCorrection {
     Pressure,
 }
 
+/// Time integrator of the SPH model (`sph.integrator`), docs/sph.md §4.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Monaghan's predictor–corrector (two force evaluations per step).
+    PredictorCorrector,
+    /// Symplectic Euler, density first: ρ, then u with the new pressure,
+    /// then x with the new velocity (one force evaluation per step).
+    Symplectic,
+}
+
 /// Initial state of an SPH run (`sph.init`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -213,6 +224,8 @@ pub struct SphSettings {
     pub kernel_correction: KernelCorrection,
     /// Courant number (-).
     pub cfl: f64,
+    /// Time integrator.
+    pub integrator: Integrator,
     /// Initial state.
     pub init: Init,
     /// Scale of the 1-D profile for `init = "column"` (-).
@@ -419,9 +432,14 @@ impl Case {
             WallKind::Adami => "Adami",
             WallKind::Dbc => "DBC",
         };
+        let integrator = match s.integrator {
+            Integrator::Symplectic => "symplectic",
+            Integrator::PredictorCorrector => "predictor–corrector",
+        };
         format!(
-            "{kernel}, h = {} d_p, {pressure}{correction}, shifting {}, δ-SPH {}, {wall} walls",
-            s.smoothing_ratio, s.shifting, s.density_diffusion
+            "{kernel}, h = {} d_p, {pressure}{correction}, shifting {}, δ-SPH {}, {wall} walls, \
+             c0 = {} m/s, {integrator}",
+            s.smoothing_ratio, s.shifting, s.density_diffusion, s.sound_speed
         )
     }
 
@@ -547,6 +565,7 @@ impl Case {
             split_fraction: r.num("sph.split_fraction", Closed(0.0), Closed(1.0), "-")?,
             kernel_correction: r.choice("sph.kernel_correction")?,
             cfl: r.num("sph.cfl", Open(0.0), Closed(1.0), "-")?,
+            integrator: r.choice("sph.integrator")?,
             init: r.choice("sph.init")?,
             init_scale: r.num("sph.init_scale", Closed(0.0), Closed(10.0), "-")?,
             t_end: r.num("sph.t_end", Open(0.0), Closed(1e5), "s")?,
@@ -704,6 +723,7 @@ fn choices(key: &str) -> &'static str {
         "sph.pressure_gradient" => "\"paper\", \"difference\", \"hydrostatic-split\"",
         "sph.init" => "\"rest\", \"column\"",
         "sph.kernel_correction" => "\"off\", \"pressure\"",
+        "sph.integrator" => "\"symplectic\", \"predictor-corrector\"",
         _ => "the documented values",
     }
 }

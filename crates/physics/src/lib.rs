@@ -16,7 +16,7 @@ pub mod closures;
 pub mod io;
 
 pub use case::{
-    Case, CaseError, Init, KernelCorrection, KernelKind, PressureGradient, TurbulenceModel,
-    WallKind, BUNDLED_CASES, PAPER_CASE_TOML,
+    Case, CaseError, Init, Integrator, KernelCorrection, KernelKind, PressureGradient,
+    TurbulenceModel, WallKind, BUNDLED_CASES, PAPER_CASE_TOML,
 };
 pub use closures::{Closure, Drag};

@@ -26,7 +26,7 @@ fn main() {
             let k = by[j * nx + i];
             zm += p.z[k];
             rm += p.rho[k];
-            pm += s.fields.view[k].p;
+            pm += s.fields.p[k];
             um = um.max((p.u[k] * p.u[k] + p.w[k] * p.w[k]).sqrt());
         }
         let z0 = case.bed.level + (j as f64 + 0.5) * s.lattice.dz;

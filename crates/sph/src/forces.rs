@@ -1,6 +1,17 @@
 //! The force evaluation: one wall pass and two parallel gather passes over
 //! the cell-sorted particles, generic over the kernel.
 //!
+//! Every pass gathers, for each particle a, over the contiguous candidate
+//! ranges of its stencil ([`Grid::segments`]) in blocks of [`LANES`]
+//! candidates: the kernel factor F_ab is computed for the whole block and
+//! set to 0 for candidates outside the support (or past the range), and
+//! each sum is kept in `LANES` partial sums combined in a fixed order at the
+//! end. The arithmetic of a pair is the same whatever the machine; the order
+//! of the sums depends only on the particle arrangement, so results are
+//! bit-identical for any thread count, and the block loops vectorise (AVX2
+//! where the CPU has it, chosen at run time; the same operations in the same
+//! order, no fused multiply–add, so the same bits as the SSE2 path).
+//!
 //! ```text
 //! pass W (walls, Adami et al. 2012; fluid neighbours f only):
 //!   P_w  = Σ_f (P_f + ρ_f g (z_f − z_w)) W_wf / Σ_f W_wf         (vertical gravity only)   (W.1)
@@ -28,7 +39,7 @@ use physics::{Closure, Drag, PressureGradient, WallKind};
 use rayon::prelude::*;
 
 use crate::kernel::Kernel;
-use crate::neighbours::NeighbourList;
+use crate::neighbours::{Grid, Segment};
 use crate::particles::{Kind, Particles};
 
 /// Physical and numerical parameters resolved from the case.
@@ -121,29 +132,8 @@ impl Params {
     }
 }
 
-/// What a particle shows its neighbours (recomputed every evaluation).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct View {
-    /// P (Pa): EOS for fluid (and DBC walls), extrapolated for Adami walls.
-    pub p: f64,
-    /// Pressure used in Π_ab (Pa): P, or P − ρ0 g (H − z) for hydrostatic-split.
-    pub pk: f64,
-    /// ρ (kg/m³) seen by neighbours.
-    pub rho: f64,
-    /// Velocity used in viscous, stress and gradient terms (m/s): own for
-    /// fluid, mirrored (Adami) or zero (DBC) for walls.
-    pub u: f64,
-    /// As `u`, vertical (m/s).
-    pub w: f64,
-    /// V = m/ρ (m², per unit width).
-    pub vol: f64,
-    /// 1/ρ (m³/kg).
-    pub inv_rho: f64,
-    /// pk/ρ² (Pa m⁶/kg²).
-    pub pr: f64,
-    /// Fluid particle?
-    pub fluid: bool,
-}
+pub use crate::lanes::LANES;
+use crate::lanes::{Lanes, Portable};
 
 /// Results of pass A.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -171,201 +161,519 @@ pub struct PairForce {
     pub turbulent: [f64; 2],
 }
 
-/// Per-evaluation scratch (all indexed like the particles).
+/// Per-evaluation fields, structure of arrays indexed like the particles
+/// and padded by [`LANES`] entries (harmless values) so that a block may
+/// run past the last particle.
 #[derive(Debug, Clone, Default)]
 pub struct Fields {
-    pub view: Vec<View>,
+    /// x, z (m): copies of the positions, padded.
+    pub x: Vec<f64>,
+    /// See `x`.
+    pub z: Vec<f64>,
+    /// P (Pa): EOS for fluid (and DBC walls), extrapolated for Adami walls.
+    pub p: Vec<f64>,
+    /// Pressure used in Π_ab (Pa): P, or P − β ρ0 g (H − z) for hydrostatic-split.
+    pub pk: Vec<f64>,
+    /// pk/ρ² (Pa m⁶/kg²).
+    pub pr: Vec<f64>,
+    /// ρ (kg/m³) seen by neighbours.
+    pub rho: Vec<f64>,
+    /// 1/ρ (m³/kg).
+    pub inv_rho: Vec<f64>,
+    /// Velocity seen in viscous, stress and gradient terms (m/s): own for
+    /// fluid, mirrored (Adami) or zero (DBC) for walls.
+    pub u: Vec<f64>,
+    /// As `u`, vertical (m/s).
+    pub w: Vec<f64>,
+    /// V = m/ρ (m², per unit width).
+    pub vol: Vec<f64>,
+    /// m (kg per unit width).
+    pub mass: Vec<f64>,
+    /// 1 for fluid particles, 0 for walls (a factor, so that the loops
+    /// need no branches).
+    pub fluid: Vec<f64>,
+    /// Results of pass A.
     pub a: Vec<PassA>,
     /// τ/ρ = [τ_xx, τ_xz, τ_zz]/ρ (m²/s²).
     pub stress: Vec<[f64; 3]>,
+    /// τ_i/ρ² per component (padded; the closure term of B.4).
+    pub ts: [Vec<f64>; 3],
+    /// Bonet–Lok matrix L_a = M_a⁻¹ as [L_xx, L_xz, L_zz] per component
+    /// (padded; identity for walls, where M_a is near singular, or with the
+    /// correction off — then ½(L_a + L_b)∇W is ∇W to the bit).
+    pub l: [Vec<f64>; 3],
     /// Du/Dt (m/s²), fluid only.
     pub acc: Vec<[f64; 2]>,
-    /// Bonet–Lok matrix L_a = M_a⁻¹ as [L_xx, L_xz, L_zz] (identity for
-    /// walls, where M_a is near singular, or with the correction off).
-    pub lmat: Vec<[f64; 3]>,
 }
 
 const MIN_LEN: usize = 256;
 
-/// Pass W: the neighbour view of every particle, with the Adami wall
-/// extrapolation (W.1–W.2).
-pub fn pass_wall<K: Kernel>(
-    k: K,
-    prm: &Params,
-    nl: &NeighbourList,
-    pt: &Particles,
-    out: &mut Vec<View>,
-) {
-    let split = prm.pg == PressureGradient::HydrostaticSplit;
-    out.resize(pt.len(), View::default());
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(a, v)| {
-            let (p, rho, u, w) = match (pt.kind[a], prm.wall) {
-                (Kind::Fluid, _) => (prm.pressure(pt.rho[a]), pt.rho[a], pt.u[a], pt.w[a]),
-                (Kind::Wall, WallKind::Dbc) => (prm.pressure(pt.rho[a]), pt.rho[a], 0.0, 0.0),
-                (Kind::Wall, WallKind::Adami) => {
-                    let (mut sw, mut sp, mut su, mut sv) = (0.0, 0.0, 0.0, 0.0);
-                    let za = pt.z[a];
-                    for j in nl.range(a) {
-                        let b = nl.idx[j] as usize;
-                        if pt.kind[b] == Kind::Fluid {
-                            let r = (nl.dx[j] * nl.dx[j] + nl.dz[j] * nl.dz[j]).sqrt();
-                            let wk = k.w(r);
-                            sw += wk;
-                            sp +=
-                                (prm.pressure(pt.rho[b]) + pt.rho[b] * prm.g * (pt.z[b] - za)) * wk;
-                            su += pt.u[b] * wk;
-                            sv += pt.w[b] * wk;
-                        }
-                    }
-                    if sw > 0.0 {
-                        let pw = sp / sw;
-                        (pw, prm.rho0 + pw / (prm.c0 * prm.c0), -su / sw, -sv / sw)
-                    } else {
-                        (0.0, prm.rho0, 0.0, 0.0)
-                    }
-                }
-            };
-            let pk = if split {
-                p - prm.split * prm.rho0 * prm.g * (prm.depth - pt.z[a])
-            } else {
-                p
-            };
-            let inv_rho = 1.0 / rho;
-            *v = View {
-                p,
-                pk,
-                rho,
-                u,
-                w,
-                vol: pt.mass[a] * inv_rho,
-                inv_rho,
-                pr: pk * inv_rho * inv_rho,
-                fluid: pt.kind[a] == Kind::Fluid,
-            };
-        });
+/// Pair geometry of one block: x_a − x_b, z_a − z_b, r², and F_ab (0
+/// outside the support, for b = a and past the range).
+struct Block<V> {
+    dx: V,
+    dz: V,
+    r2: V,
+    f: V,
 }
 
-/// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
-/// concentration gradients (A.3–A.4), and the closure stress (A.5).
-pub fn pass_a(
+/// The four values v[j..j + LANES] of a padded field.
+///
+/// The gather loops call this for j < n (a segment's start plus a multiple
+/// of LANES below its end), and every field they read holds n + LANES
+/// values ([`Fields::check`] asserts it before each pass), so the read is
+/// in bounds; without the per-block bounds checks the block loop is about a
+/// third shorter.
+#[inline(always)]
+fn lanes(v: &[f64], j: usize) -> &[f64; LANES] {
+    debug_assert!(j + LANES <= v.len());
+    // SAFETY: j + LANES <= v.len() (see above); [f64; LANES] has the
+    // alignment of f64.
+    unsafe { &*(v.as_ptr().add(j) as *const [f64; LANES]) }
+}
+
+impl Fields {
+    /// Assert that every field the gather loops read holds `n + LANES`
+    /// values, the bound [`lanes`] relies on.
+    fn check(&self, grid: &Grid, n: usize) {
+        assert_eq!(grid.len(), n, "grid built for other particles");
+        let all = [
+            &self.x,
+            &self.z,
+            &self.mass,
+            &self.fluid,
+            &self.p,
+            &self.pk,
+            &self.pr,
+            &self.rho,
+            &self.inv_rho,
+            &self.u,
+            &self.w,
+            &self.vol,
+            &self.ts[0],
+            &self.ts[1],
+            &self.ts[2],
+            &self.l[0],
+            &self.l[1],
+            &self.l[2],
+        ];
+        for v in all {
+            assert!(v.len() >= n + LANES, "unpadded field");
+        }
+    }
+}
+
+/// `blocks!(s, grid, xs, zs, a, kernel, |j, b| body)`: run `body` for the
+/// blocks j, j + 1, …, j + LANES − 1 of every segment of particle a's
+/// stencil, with `b: &Block<S::V>` their geometry (F = 0 outside the
+/// support, for b = a and past the segment); `kernel(r)` gives F on the
+/// lanes (W for the wall pass). A macro, so that the body is inlined into
+/// the block loop.
+macro_rules! blocks {
+    ($s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
+        let s = $s;
+        let (grid, xs, zs): (&Grid, &[f64], &[f64]) = ($grid, $xs, $zs);
+        let (xa, za) = (s.splat(xs[$a]), s.splat(zs[$a]));
+        let s2 = s.splat(grid.support2());
+        let zero = s.splat(0.0);
+        let period = grid.period();
+        let (segs, n) = grid.segments(xs[$a], zs[$a]);
+        for &Segment { start, end, shift } in &segs[..n] {
+            // minimum image only on domains of fewer than 5 cells
+            let image = shift.is_nan();
+            let sh = s.splat(if image { 0.0 } else { shift });
+            let mut $j = start;
+            // lane positions within the segment, against its length
+            let mut pos = s.load(&[0.0, 1.0, 2.0, 3.0]);
+            let len = s.splat((end - start) as f64);
+            while $j < end {
+                let mut dx = s.sub(xa, s.add(s.load(lanes(xs, $j)), sh));
+                if image {
+                    dx = s.load(&s.store(dx).map(|d| min_image(d, period)));
+                }
+                let dz = s.sub(za, s.load(lanes(zs, $j)));
+                let r2 = s.add(s.mul(dx, dx), s.mul(dz, dz));
+                let fk = $kernel(s.sqrt(r2));
+                let inside = s.and(s.and(s.lt(pos, len), s.lt(r2, s2)), s.gt(r2, zero));
+                pos = s.add(pos, s.splat(LANES as f64));
+                let blk = Block {
+                    dx,
+                    dz,
+                    r2,
+                    f: s.select(inside, fk, zero),
+                };
+                let $b = &blk;
+                $body
+                $j += LANES;
+            }
+        }
+    }};
+}
+
+#[inline(always)]
+fn min_image(d: f64, period: f64) -> f64 {
+    if d > 0.5 * period {
+        d - period
+    } else if d < -0.5 * period {
+        d + period
+    } else {
+        d
+    }
+}
+
+/// Sum of the partial sums of one quantity, in a fixed order.
+#[inline(always)]
+fn total<S: Lanes>(s: S, v: S::V) -> f64 {
+    let v = s.store(v);
+    (v[0] + v[1]) + (v[2] + v[3])
+}
+
+/// Resize a padded field (n + LANES entries, padding `pad`).
+fn padded(v: &mut Vec<f64>, n: usize, pad: f64) {
+    v.resize(n + LANES, pad);
+    v[n..].iter_mut().for_each(|x| *x = pad);
+}
+
+/// Copy the positions and masses into the padded fields (start of an
+/// evaluation). Padding sits far outside every support.
+pub fn prepare(pt: &Particles, f: &mut Fields) {
+    for (dst, src, pad) in [
+        (&mut f.x, &pt.x, 0.0),
+        (&mut f.z, &pt.z, 1e30),
+        (&mut f.mass, &pt.mass, 0.0),
+    ] {
+        dst.clear();
+        dst.extend_from_slice(src);
+        dst.extend(std::iter::repeat_n(pad, LANES));
+    }
+    f.fluid.clear();
+    f.fluid.extend(
+        pt.kind
+            .iter()
+            .map(|k| f64::from(u8::from(*k == Kind::Fluid))),
+    );
+    f.fluid.extend(std::iter::repeat_n(0.0, LANES));
+    // the Bonet–Lok matrices start as the identity (pass A sets them)
+    for (c, v) in f.l.iter_mut().enumerate() {
+        padded(v, pt.len(), [1.0, 0.0, 1.0][c]);
+    }
+    for v in f.ts.iter_mut() {
+        padded(v, pt.len(), 0.0);
+    }
+}
+
+/// The AVX2 lanes, if this CPU has them (checked once).
+#[cfg(target_arch = "x86_64")]
+fn avx2() -> Option<crate::lanes::Avx2> {
+    static HAS: std::sync::OnceLock<Option<crate::lanes::Avx2>> = std::sync::OnceLock::new();
+    *HAS.get_or_init(crate::lanes::Avx2::new)
+}
+
+/// Use the portable lanes even where the CPU has AVX2 (tests compare the
+/// two).
+pub static PORTABLE_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// `dispatch!(kernel_fn, avx2_fn, (args…))`: `kernel_fn(lanes, args…)` with
+/// the AVX2 lanes (through `avx2_fn`, compiled with AVX2 enabled) where the
+/// CPU has them, else with the portable lanes. Same bits either way.
+macro_rules! dispatch {
+    ($plain:ident, $avx2:ident, ($($arg:expr),*)) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            let lanes = if PORTABLE_ONLY.load(std::sync::atomic::Ordering::Relaxed) {
+                None
+            } else {
+                avx2()
+            };
+            match lanes {
+                // SAFETY: the token exists only if the CPU has AVX2.
+                Some(v) => unsafe { $avx2(v, $($arg),*) },
+                None => $plain(Portable, $($arg),*),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $plain(Portable, $($arg),*)
+        }
+    }};
+}
+
+/// `avx2_entry!(name, kernel_fn, (arg: Type, …) -> Out)`: the AVX2 entry
+/// point of a lane-generic kernel function.
+macro_rules! avx2_entry {
+    ($name:ident, $f:ident, ($($arg:ident: $t:ty),*) -> $out:ty) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        #[allow(clippy::too_many_arguments)]
+        unsafe fn $name<K: Kernel>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
+            $f(v, $($arg),*)
+        }
+    };
+}
+
+/// Pass W: what every particle shows its neighbours, with the Adami wall
+/// extrapolation (W.1–W.2). [`prepare`] must have run for these positions.
+pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
+    let n = pt.len();
+    let split = prm.pg == PressureGradient::HydrostaticSplit;
+    for v in [
+        &mut f.p, &mut f.pk, &mut f.pr, &mut f.u, &mut f.w, &mut f.vol,
+    ] {
+        padded(v, n, 0.0);
+    }
+    for v in f.ts.iter_mut() {
+        padded(v, n, 0.0);
+    }
+    padded(&mut f.rho, n, prm.rho0);
+    padded(&mut f.inv_rho, n, 1.0 / prm.rho0);
+    // fluid (and DBC walls): EOS pressure and own state; Adami walls: below
+    for a in 0..n {
+        let (p, rho, u, w) = match (pt.kind[a], prm.wall) {
+            (Kind::Fluid, _) => (prm.pressure(pt.rho[a]), pt.rho[a], pt.u[a], pt.w[a]),
+            (Kind::Wall, WallKind::Dbc) => (prm.pressure(pt.rho[a]), pt.rho[a], 0.0, 0.0),
+            (Kind::Wall, WallKind::Adami) => (0.0, prm.rho0, 0.0, 0.0),
+        };
+        f.p[a] = p;
+        f.rho[a] = rho;
+        f.u[a] = u;
+        f.w[a] = w;
+    }
+    if prm.wall == WallKind::Adami {
+        let mut wall = vec![(0.0, 0.0, 0.0, 0.0); n];
+        let fr = &*f;
+        fr.check(grid, n);
+        wall.par_iter_mut()
+            .enumerate()
+            .with_min_len(MIN_LEN)
+            .for_each(|(a, o)| {
+                if pt.kind[a] == Kind::Wall {
+                    *o = dispatch!(wall_sums, wall_sums_avx2, (k, prm, grid, fr, a));
+                }
+            });
+        for (a, &(sw, sp, su, sv)) in wall.iter().enumerate() {
+            if pt.kind[a] == Kind::Wall && sw > 0.0 {
+                let pw = sp / sw;
+                f.p[a] = pw;
+                f.rho[a] = prm.rho0 + pw / (prm.c0 * prm.c0);
+                f.u[a] = -su / sw;
+                f.w[a] = -sv / sw;
+            }
+        }
+    }
+    for a in 0..n {
+        let p = f.p[a];
+        let pk = if split {
+            p - prm.split * prm.rho0 * prm.g * (prm.depth - pt.z[a])
+        } else {
+            p
+        };
+        let inv_rho = 1.0 / f.rho[a];
+        f.pk[a] = pk;
+        f.inv_rho[a] = inv_rho;
+        f.vol[a] = pt.mass[a] * inv_rho;
+        f.pr[a] = pk * inv_rho * inv_rho;
+    }
+}
+
+/// Σ_f W, Σ_f (P_f + ρ_f g (z_f − z_w)) W, Σ_f u_f W, Σ_f w_f W over the
+/// fluid neighbours of wall particle a (W.1–W.2).
+#[inline(always)]
+fn wall_sums<S: Lanes, K: Kernel>(
+    s: S,
+    k: K,
     prm: &Params,
-    nl: &NeighbourList,
-    pt: &Particles,
-    view: &[View],
-    out: &mut Vec<PassA>,
-    stress: &mut Vec<[f64; 3]>,
-    lmat: &mut Vec<[f64; 3]>,
-) {
-    let dcoef = 2.0 * prm.delta * prm.h * prm.c0;
-    let hydro = prm.rho0 * prm.g / (prm.c0 * prm.c0);
-    let dbc = prm.wall == WallKind::Dbc;
-    out.resize(pt.len(), PassA::default());
+    grid: &Grid,
+    f: &Fields,
+    a: usize,
+) -> (f64, f64, f64, f64) {
+    let mut acc = [s.splat(0.0); 4];
+    let za = s.splat(f.z[a]);
+    let g = s.splat(prm.g);
+    blocks!(s, grid, &f.x, &f.z, a, |r| k.w_lanes(s, r), |j, b| {
+        let wk = s.mul(b.f, s.load(lanes(&f.fluid, j)));
+        let (p, rho, z) = (
+            s.load(lanes(&f.p, j)),
+            s.load(lanes(&f.rho, j)),
+            s.load(lanes(&f.z, j)),
+        );
+        let (u, w) = (s.load(lanes(&f.u, j)), s.load(lanes(&f.w, j)));
+        acc[0] = s.add(acc[0], wk);
+        let ph = s.add(p, s.mul(s.mul(rho, g), s.sub(z, za)));
+        acc[1] = s.add(acc[1], s.mul(ph, wk));
+        acc[2] = s.add(acc[2], s.mul(u, wk));
+        acc[3] = s.add(acc[3], s.mul(w, wk));
+    });
+    (
+        total(s, acc[0]),
+        total(s, acc[1]),
+        total(s, acc[2]),
+        total(s, acc[3]),
+    )
+}
+
+avx2_entry!(wall_sums_avx2, wall_sums, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> (f64, f64, f64, f64));
+
+/// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
+/// concentration gradients (A.3–A.4), the moment matrix and its inverse
+/// (C.1), and the closure stress (A.5).
+pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
+    let n = pt.len();
+    let mut out = std::mem::take(&mut f.a);
+    out.resize(n, PassA::default());
+    let fr = &*f;
+    fr.check(grid, n);
     out.par_iter_mut()
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(a, o)| {
-            let mut r = PassA::default();
-            match pt.kind[a] {
-                Kind::Fluid => {
-                    let (ua, wa, rhoa) = (pt.u[a], pt.w[a], pt.rho[a]);
-                    let mut div = 0.0;
-                    let mut diff = 0.0;
-                    for j in nl.range(a) {
-                        let (b, dx, dz, f) = (nl.idx[j] as usize, nl.dx[j], nl.dz[j], nl.f[j]);
-                        let vb = &view[b];
-                        let fv = f * vb.vol;
-                        let (gx, gz) = (dx * fv, dz * fv);
-                        // continuity: the wall's own (zero) velocity
-                        let (ub, wb) = if vb.fluid {
-                            diff += ((rhoa - vb.rho) + hydro * dz) * fv;
-                            (vb.u, vb.w)
-                        } else {
-                            (0.0, 0.0)
-                        };
-                        div += (ua - ub) * gx + (wa - wb) * gz;
-                        let (du, dw) = (vb.u - ua, vb.w - wa);
-                        r.grad[0] += du * gx;
-                        r.grad[1] += du * gz;
-                        r.grad[2] += dw * gx;
-                        r.grad[3] += dw * gz;
-                        let drh = vb.rho - rhoa;
-                        r.grad_rho[0] += drh * gx;
-                        r.grad_rho[1] += drh * gz;
-                        r.grad_c[0] += gx;
-                        r.grad_c[1] += gz;
-                        r.moment[0] -= dx * gx;
-                        r.moment[1] -= dx * gz;
-                        r.moment[2] -= dz * gz;
-                    }
-                    r.drho = rhoa * div + dcoef * diff;
+            *o = match pt.kind[a] {
+                Kind::Fluid => dispatch!(continuity, continuity_avx2, (k, prm, grid, fr, a)),
+                Kind::Wall if prm.wall == WallKind::Dbc => {
+                    dispatch!(continuity_dbc, continuity_dbc_avx2, (k, prm, grid, fr, a))
                 }
-                Kind::Wall if dbc => {
-                    let rhoa = pt.rho[a];
-                    let mut div = 0.0;
-                    for j in nl.range(a) {
-                        let b = nl.idx[j] as usize;
-                        if pt.kind[b] == Kind::Fluid {
-                            let vol = view[b].vol;
-                            div -= (pt.u[b] * nl.dx[j] + pt.w[b] * nl.dz[j]) * nl.f[j] * vol;
-                        }
-                    }
-                    r.drho = rhoa * div;
-                }
-                Kind::Wall => {}
-            }
-            *o = r;
-        });
-    lmat.resize(pt.len(), [1.0, 0.0, 1.0]);
-    if prm.kgc {
-        lmat.par_iter_mut()
-            .enumerate()
-            .with_min_len(MIN_LEN)
-            .for_each(|(a, l)| {
-                *l = if pt.kind[a] == Kind::Fluid {
-                    invert_moment(out[a].moment)
-                } else {
-                    [1.0, 0.0, 1.0]
-                };
-            });
-    } else {
-        lmat.iter_mut().for_each(|l| *l = [1.0, 0.0, 1.0]);
-    }
-    stress.resize(pt.len(), [0.0; 3]);
-    let closure = prm.closure;
-    if matches!(closure, Closure::Laminar) {
-        stress.iter_mut().for_each(|s| *s = [0.0; 3]);
-        return;
-    }
-    stress
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(4 * MIN_LEN)
-        .for_each(|(a, s)| {
-            *s = if pt.kind[a] == Kind::Fluid {
-                closure.stress_per_density(pt.z[a], out[a].grad)
-            } else {
-                [0.0; 3]
+                Kind::Wall => PassA::default(),
             };
         });
+    f.a = out;
+    for (v, pad) in f.l.iter_mut().zip([1.0, 0.0, 1.0]) {
+        padded(v, n, pad);
+    }
+    for a in 0..n {
+        let l = if prm.kgc && pt.kind[a] == Kind::Fluid {
+            invert_moment(f.a[a].moment)
+        } else {
+            [1.0, 0.0, 1.0]
+        };
+        for (v, lc) in f.l.iter_mut().zip(l) {
+            v[a] = lc;
+        }
+    }
+    f.stress.resize(n, [0.0; 3]);
+    let closure = prm.closure;
+    if matches!(closure, Closure::Laminar) {
+        f.stress.iter_mut().for_each(|s| *s = [0.0; 3]);
+    } else {
+        let fa = &f.a;
+        f.stress
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4 * MIN_LEN)
+            .for_each(|(a, s)| {
+                *s = if pt.kind[a] == Kind::Fluid {
+                    closure.stress_per_density(pt.z[a], fa[a].grad)
+                } else {
+                    [0.0; 3]
+                };
+            });
+    }
+    for a in 0..n {
+        for c in 0..3 {
+            f.ts[c][a] = f.stress[a][c] * f.inv_rho[a];
+        }
+    }
 }
 
+/// Pass A sums of fluid particle a.
+#[inline(always)]
+fn continuity<S: Lanes, K: Kernel>(
+    s: S,
+    k: K,
+    prm: &Params,
+    grid: &Grid,
+    f: &Fields,
+    a: usize,
+) -> PassA {
+    let dcoef = 2.0 * prm.delta * prm.h * prm.c0;
+    let hydro = s.splat(prm.rho0 * prm.g / (prm.c0 * prm.c0));
+    let (ua, wa, rhoa) = (s.splat(f.u[a]), s.splat(f.w[a]), s.splat(f.rho[a]));
+    // div, diff, grad ×4, grad_rho ×2, grad_c ×2, moment ×3
+    let mut acc = [s.splat(0.0); 13];
+    blocks!(s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
+        let (u, w, rho) = (
+            s.load(lanes(&f.u, j)),
+            s.load(lanes(&f.w, j)),
+            s.load(lanes(&f.rho, j)),
+        );
+        let (vol, fl) = (s.load(lanes(&f.vol, j)), s.load(lanes(&f.fluid, j)));
+        let (dx, dz) = (b.dx, b.dz);
+        let fv = s.mul(b.f, vol);
+        let (gx, gz) = (s.mul(dx, fv), s.mul(dz, fv));
+        // continuity: the wall's own (zero) velocity; δ-SPH among fluid only
+        let (ub, wb) = (s.mul(u, fl), s.mul(w, fl));
+        let diff = s.mul(s.add(s.sub(rhoa, rho), s.mul(hydro, dz)), fv);
+        acc[1] = s.add(acc[1], s.mul(fl, diff));
+        let div = s.add(s.mul(s.sub(ua, ub), gx), s.mul(s.sub(wa, wb), gz));
+        acc[0] = s.add(acc[0], div);
+        let (du, dw) = (s.sub(u, ua), s.sub(w, wa));
+        acc[2] = s.add(acc[2], s.mul(du, gx));
+        acc[3] = s.add(acc[3], s.mul(du, gz));
+        acc[4] = s.add(acc[4], s.mul(dw, gx));
+        acc[5] = s.add(acc[5], s.mul(dw, gz));
+        let drh = s.sub(rho, rhoa);
+        acc[6] = s.add(acc[6], s.mul(drh, gx));
+        acc[7] = s.add(acc[7], s.mul(drh, gz));
+        acc[8] = s.add(acc[8], gx);
+        acc[9] = s.add(acc[9], gz);
+        acc[10] = s.sub(acc[10], s.mul(dx, gx));
+        acc[11] = s.sub(acc[11], s.mul(dx, gz));
+        acc[12] = s.sub(acc[12], s.mul(dz, gz));
+    });
+    let t = |i: usize| total(s, acc[i]);
+    PassA {
+        drho: f.rho[a] * t(0) + dcoef * t(1),
+        grad: [t(2), t(3), t(4), t(5)],
+        grad_rho: [t(6), t(7)],
+        grad_c: [t(8), t(9)],
+        moment: [t(10), t(11), t(12)],
+    }
+}
+
+avx2_entry!(continuity_avx2, continuity, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
+
+/// Dρ/Dt of DBC wall particle a (fluid neighbours only).
+#[inline(always)]
+fn continuity_dbc<S: Lanes, K: Kernel>(
+    s: S,
+    k: K,
+    _prm: &Params,
+    grid: &Grid,
+    f: &Fields,
+    a: usize,
+) -> PassA {
+    let mut acc = s.splat(0.0);
+    blocks!(s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
+        let (u, w) = (s.load(lanes(&f.u, j)), s.load(lanes(&f.w, j)));
+        let (vol, fl) = (s.load(lanes(&f.vol, j)), s.load(lanes(&f.fluid, j)));
+        let flux = s.add(s.mul(u, b.dx), s.mul(w, b.dz));
+        acc = s.sub(acc, s.mul(fl, s.mul(s.mul(flux, b.f), vol)));
+    });
+    PassA {
+        drho: f.rho[a] * total(s, acc),
+        ..PassA::default()
+    }
+}
+
+avx2_entry!(continuity_dbc_avx2, continuity_dbc, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
+
 /// Bonet–Lok renormalisation L_a = M_a⁻¹, M_a = Σ_b V_b (r_b − r_a) ⊗ ∇_a W_ab
-/// (symmetric 2×2, returned as [L_xx, L_xz, L_zz]); identity where
+/// (symmetric 2×2, returned as [L_xx, L_xz, L_zz]) by a plain loop over a's
+/// neighbours (the reference for pass A's accumulated matrix); identity where
 /// det M_a < 0.3 (kernel-truncated free surface), where the inverse would
 /// amplify the pressure gradient of a one-sided neighbourhood.         (C.1)
-pub fn correction_matrix(nl: &NeighbourList, view: &[View], a: usize) -> [f64; 3] {
+pub fn correction_matrix<K: Kernel>(
+    k: K,
+    grid: &Grid,
+    pt: &Particles,
+    f: &Fields,
+    a: usize,
+) -> [f64; 3] {
     let mut m = [0.0; 3];
-    for j in nl.range(a) {
-        let b = nl.idx[j] as usize;
-        let (dx, dz) = (nl.dx[j], nl.dz[j]);
-        let fv = nl.f[j] * view[b].vol;
+    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
+        let fv = k.f(r) * f.vol[b];
         m[0] -= dx * dx * fv;
         m[1] -= dx * dz * fv;
         m[2] -= dz * dz * fv;
-    }
+    });
     invert_moment(m)
 }
 
@@ -382,70 +690,154 @@ pub fn invert_moment(m: [f64; 3]) -> [f64; 3] {
     [mzz / det, -mxz / det, mxx / det]
 }
 
+/// What one side of a pair contributes to the pair force (one value per
+/// lane).
+#[derive(Debug, Clone, Copy)]
+struct Side<V> {
+    mass: V,
+    pr: V,
+    pk: V,
+    inv_rho: V,
+    rho: V,
+    u: V,
+    w: V,
+    ts: [V; 3],
+    l: [V; 3],
+}
+
+impl Fields {
+    /// Particle a on every lane.
+    #[inline(always)]
+    fn side<S: Lanes>(&self, s: S, a: usize) -> Side<S::V> {
+        Side {
+            mass: s.splat(self.mass[a]),
+            pr: s.splat(self.pr[a]),
+            pk: s.splat(self.pk[a]),
+            inv_rho: s.splat(self.inv_rho[a]),
+            rho: s.splat(self.rho[a]),
+            u: s.splat(self.u[a]),
+            w: s.splat(self.w[a]),
+            ts: [
+                s.splat(self.ts[0][a]),
+                s.splat(self.ts[1][a]),
+                s.splat(self.ts[2][a]),
+            ],
+            l: [
+                s.splat(self.l[0][a]),
+                s.splat(self.l[1][a]),
+                s.splat(self.l[2][a]),
+            ],
+        }
+    }
+
+    /// Particles j, …, j + LANES − 1 on the lanes.
+    #[inline(always)]
+    fn sides<S: Lanes>(&self, s: S, j: usize) -> Side<S::V> {
+        Side {
+            mass: s.load(lanes(&self.mass, j)),
+            pr: s.load(lanes(&self.pr, j)),
+            pk: s.load(lanes(&self.pk, j)),
+            inv_rho: s.load(lanes(&self.inv_rho, j)),
+            rho: s.load(lanes(&self.rho, j)),
+            u: s.load(lanes(&self.u, j)),
+            w: s.load(lanes(&self.w, j)),
+            ts: [
+                s.load(lanes(&self.ts[0], j)),
+                s.load(lanes(&self.ts[1], j)),
+                s.load(lanes(&self.ts[2], j)),
+            ],
+            l: [
+                s.load(lanes(&self.l[0], j)),
+                s.load(lanes(&self.l[1], j)),
+                s.load(lanes(&self.l[2], j)),
+            ],
+        }
+    }
+}
+
 /// Pair force on fluid particle a from neighbour b (B.2–B.4), `dx, dz` =
-/// r_a − r_b, `f` = F_ab. Shared by the force loop and the plane flux.
-#[inline(always)]
+/// r_a − r_b, `r2` = |r_ab|², `f` = F_ab. The plane-flux diagnostic's entry
+/// to [`pair_lanes`], the one definition of the pair force.
 #[allow(clippy::too_many_arguments)]
 pub fn pair_force(
     prm: &Params,
-    pt: &Particles,
-    view: &[View],
-    stress: &[[f64; 3]],
-    lmat: Option<&[[f64; 3]]>,
+    fd: &Fields,
     a: usize,
     b: usize,
     dx: f64,
     dz: f64,
+    r2: f64,
     f: f64,
 ) -> PairForce {
-    let r2 = dx * dx + dz * dz;
-    let va = &view[a];
-    let vb = &view[b];
-    let mb = pt.mass[b];
-    let pi = match prm.pg {
-        PressureGradient::Paper | PressureGradient::HydrostaticSplit => va.pr + vb.pr,
-        PressureGradient::Difference => (vb.pk - va.pk) * va.inv_rho * vb.inv_rho,
-    };
-    let cp = -mb * pi * f;
-    let visc = mb * 4.0 * prm.nu0 * r2 * f / ((va.rho + vb.rho) * (r2 + prm.eta2));
-    let (sa, sb) = (&stress[a], &stress[b]);
-    let t = |i: usize| sa[i] * va.inv_rho + sb[i] * vb.inv_rho;
-    let mf = mb * f;
-    // pressure gradient direction: ∇W, or ½(L_a + L_b)∇W (C.1), which keeps
-    // the pair force antisymmetric for the symmetric form
-    let (px, pz) = match lmat {
-        Some(l) => {
-            let (la, lb) = (&l[a], &l[b]);
-            let (lxx, lxz, lzz) = (
-                0.5 * (la[0] + lb[0]),
-                0.5 * (la[1] + lb[1]),
-                0.5 * (la[2] + lb[2]),
-            );
-            (lxx * dx + lxz * dz, lxz * dx + lzz * dz)
-        }
-        None => (dx, dz),
-    };
+    let s = Portable;
+    let t = pair_lanes(
+        s,
+        prm,
+        &fd.side(s, a),
+        &fd.side(s, b),
+        [s.splat(dx), s.splat(dz), s.splat(r2), s.splat(f)],
+    );
     PairForce {
-        pressure: [cp * px, cp * pz],
-        laminar: [visc * (va.u - vb.u), visc * (va.w - vb.w)],
-        turbulent: [mf * (t(0) * dx + t(1) * dz), mf * (t(1) * dx + t(2) * dz)],
+        pressure: [t[0][0], t[1][0]],
+        laminar: [t[2][0], t[3][0]],
+        turbulent: [t[4][0], t[5][0]],
     }
 }
 
-/// Pass B: the momentum equation (B.1) for every fluid particle.
-pub fn pass_b(
+/// The pair force (B.2–B.4) of a on every lane, from the lane's b, with
+/// `g` = [dx, dz, r², F] (F = 0 makes every term 0): [pressure x, z,
+/// laminar x, z, turbulent x, z].
+#[inline(always)]
+fn pair_lanes<S: Lanes>(
+    s: S,
     prm: &Params,
-    nl: &NeighbourList,
-    pt: &Particles,
-    view: &[View],
-    stress: &[[f64; 3]],
-    lmat: &[[f64; 3]],
-    out: &mut Vec<[f64; 2]>,
-) {
-    let lm = if prm.kgc { Some(lmat) } else { None };
+    sa: &Side<S::V>,
+    sb: &Side<S::V>,
+    g: [S::V; 4],
+) -> [S::V; 6] {
+    let [dx, dz, r2, f] = g;
+    let mb = sb.mass;
+    let pi = match prm.pg {
+        PressureGradient::Paper | PressureGradient::HydrostaticSplit => s.add(sa.pr, sb.pr),
+        PressureGradient::Difference => s.mul(s.mul(s.sub(sb.pk, sa.pk), sa.inv_rho), sb.inv_rho),
+    };
+    // cp = −m_b Π F
+    let cp = s.mul(s.mul(s.sub(s.splat(0.0), mb), pi), f);
+    // visc = m_b 4 ν0 r² F / ((ρ_a + ρ_b)(r² + η²))
+    let num = s.mul(
+        s.mul(s.mul(s.mul(mb, s.splat(4.0)), s.splat(prm.nu0)), r2),
+        f,
+    );
+    let den = s.mul(s.add(sa.rho, sb.rho), s.add(r2, s.splat(prm.eta2)));
+    let visc = s.div(num, den);
+    let t = |i: usize| s.add(sa.ts[i], sb.ts[i]);
+    let mf = s.mul(mb, f);
+    // pressure gradient direction ½(L_a + L_b)∇W (C.1), which keeps the
+    // pair force antisymmetric for the symmetric form; ∇W to the bit where
+    // L is the identity
+    let half = s.splat(0.5);
+    let l = |i: usize| s.mul(half, s.add(sa.l[i], sb.l[i]));
+    let (lxx, lxz, lzz) = (l(0), l(1), l(2));
+    let px = s.add(s.mul(lxx, dx), s.mul(lxz, dz));
+    let pz = s.add(s.mul(lxz, dx), s.mul(lzz, dz));
+    [
+        s.mul(cp, px),
+        s.mul(cp, pz),
+        s.mul(visc, s.sub(sa.u, sb.u)),
+        s.mul(visc, s.sub(sa.w, sb.w)),
+        s.mul(mf, s.add(s.mul(t(0), dx), s.mul(t(1), dz))),
+        s.mul(mf, s.add(s.mul(t(1), dx), s.mul(t(2), dz))),
+    ]
+}
+
+/// Pass B: the momentum equation (B.1) for every fluid particle.
+pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
     let split = prm.pg == PressureGradient::HydrostaticSplit;
-    let turbulent = !matches!(prm.closure, Closure::Laminar);
-    out.resize(pt.len(), [0.0; 2]);
+    let n = pt.len();
+    let mut out = std::mem::take(&mut f.acc);
+    out.resize(n, [0.0; 2]);
+    let fr = &*f;
+    fr.check(grid, n);
     out.par_iter_mut()
         .enumerate()
         .with_min_len(MIN_LEN)
@@ -454,24 +846,7 @@ pub fn pass_b(
                 *o = [0.0; 2];
                 return;
             }
-            let (mut ax, mut az) = (0.0, 0.0);
-            if turbulent {
-                for j in nl.range(a) {
-                    let b = nl.idx[j] as usize;
-                    let pf =
-                        pair_force(prm, pt, view, stress, lm, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
-                    ax += pf.pressure[0] + pf.laminar[0] + pf.turbulent[0];
-                    az += pf.pressure[1] + pf.laminar[1] + pf.turbulent[1];
-                }
-            } else {
-                for j in nl.range(a) {
-                    let b = nl.idx[j] as usize;
-                    let pf =
-                        pair_force(prm, pt, view, stress, lm, a, b, nl.dx[j], nl.dz[j], nl.f[j]);
-                    ax += pf.pressure[0] + pf.laminar[0];
-                    az += pf.pressure[1] + pf.laminar[1];
-                }
-            }
+            let [mut ax, mut az] = dispatch!(momentum, momentum_avx2, (k, prm, grid, fr, a));
             let gz = if split {
                 prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
             } else {
@@ -481,64 +856,115 @@ pub fn pass_b(
             az += gz;
             *o = [ax, az];
         });
+    f.acc = out;
+}
+
+/// Σ_b f_ab of fluid particle a.
+#[inline(always)]
+fn momentum<S: Lanes, K: Kernel>(
+    s: S,
+    k: K,
+    prm: &Params,
+    grid: &Grid,
+    f: &Fields,
+    a: usize,
+) -> [f64; 2] {
+    let mut acc = [s.splat(0.0); 2];
+    let sa = f.side(s, a);
+    blocks!(s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
+        let t = pair_lanes(s, prm, &sa, &f.sides(s, j), [b.dx, b.dz, b.r2, b.f]);
+        acc[0] = s.add(acc[0], s.add(s.add(t[0], t[2]), t[4]));
+        acc[1] = s.add(acc[1], s.add(s.add(t[1], t[3]), t[5]));
+    });
+    [total(s, acc[0]), total(s, acc[1])]
+}
+
+avx2_entry!(momentum_avx2, momentum, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> [f64; 2]);
+
+/// Call `g(b, dx, dz, r2, F_ab)` for every neighbour b of particle a (the
+/// plane-flux diagnostic), in the gather order.
+pub fn for_each_pair<K: Kernel>(
+    k: K,
+    grid: &Grid,
+    f: &Fields,
+    a: usize,
+    mut g: impl FnMut(usize, f64, f64, f64, f64),
+) {
+    let s = Portable;
+    f.check(grid, grid.len());
+    blocks!(s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
+        for l in 0..LANES {
+            if b.f[l] != 0.0 {
+                g(j + l, b.dx[l], b.dz[l], b.r2[l], b.f[l]);
+            }
+        }
+    });
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::WendlandC2;
-    use crate::neighbours::Grid;
+    use crate::kernel::{CubicSpline, WendlandC2};
     use approx::assert_relative_eq;
     use rand::{Rng, SeedableRng};
+
+    /// The paper case at 4 mm with the fluid particles displaced randomly by
+    /// up to `jitter` (m), sorted into cell order, and its grid.
+    fn perturbed(jitter: f64, seed: u64) -> (physics::Case, Particles, Grid) {
+        let case = physics::Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004", "flow.slope=1e-9"])
+            .unwrap();
+        let (mut pt, _) = crate::particles::Particles::lattice(&case, &|z| 0.3 * z);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        for i in 0..pt.len() {
+            if pt.kind[i] == Kind::Fluid {
+                pt.x[i] = (pt.x[i] + rng.gen_range(-jitter..jitter)).rem_euclid(0.2);
+                pt.z[i] += rng.gen_range(-jitter..jitter);
+                pt.rho[i] += rng.gen_range(-1.0..1.0);
+            }
+        }
+        let h = case.smoothing_length();
+        let mut grid = Grid::new(0.2, -0.03, 0.11, 2.0 * h);
+        grid.build(&pt.x, &pt.z);
+        let order = grid.sorted.clone();
+        pt.permute(&order, &mut Vec::new());
+        grid.build(&pt.x, &pt.z);
+        assert!(grid.is_identity());
+        (case, pt, grid)
+    }
 
     /// On a perturbed particle set the difference form gives zero force for
     /// a uniform pressure, the hydrostatic split zero net force for a
     /// hydrostatic one, while the paper form does not.
     #[test]
     fn pressure_schemes_blind_to_background() {
-        let case = physics::Case::paper()
-            .with_overrides(&["sph.particle_spacing=0.004", "flow.slope=1e-9"])
-            .unwrap();
-        let (mut pt, _) = crate::particles::Particles::lattice(&case, &|_| 0.0);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        for i in 0..pt.len() {
-            if pt.kind[i] == Kind::Fluid {
-                pt.x[i] = (pt.x[i] + rng.gen_range(-0.0005..0.0005)).rem_euclid(0.2);
-                pt.z[i] += rng.gen_range(-0.0005..0.0005);
-            }
-        }
+        let (case, pt, grid) = perturbed(0.0005, 7);
         let prm0 = Params::of(&case);
         let k = WendlandC2::new(prm0.h);
-        let mut grid = Grid::new(prm0.length, -0.03, 0.11, k.support());
-        grid.build(&pt.x, &pt.z);
         let max_mid = |pg: PressureGradient, uniform: bool| {
             let prm = Params { pg, ..prm0 };
-            let view: Vec<View> = (0..pt.len())
-                .map(|a| {
-                    let p = if uniform {
-                        500.0
-                    } else {
-                        prm.rho0 * prm.g * (prm.depth - pt.z[a])
-                    };
-                    let pk = if pg == PressureGradient::HydrostaticSplit {
-                        p - prm.rho0 * prm.g * (prm.depth - pt.z[a])
-                    } else {
-                        p
-                    };
-                    View {
-                        p,
-                        pk,
-                        rho: prm.rho0,
-                        u: 0.0,
-                        w: 0.0,
-                        vol: pt.mass[a] / prm.rho0,
-                        inv_rho: 1.0 / prm.rho0,
-                        pr: pk / (prm.rho0 * prm.rho0),
-                        fluid: pt.kind[a] == Kind::Fluid,
-                    }
-                })
-                .collect();
-            let stress = vec![[0.0; 3]; pt.len()];
+            let mut f = Fields::default();
+            prepare(&pt, &mut f);
+            pass_wall(k, &prm, &grid, &pt, &mut f);
+            for a in 0..pt.len() {
+                let p = if uniform {
+                    500.0
+                } else {
+                    prm.rho0 * prm.g * (prm.depth - pt.z[a])
+                };
+                let pk = if pg == PressureGradient::HydrostaticSplit {
+                    p - prm.rho0 * prm.g * (prm.depth - pt.z[a])
+                } else {
+                    p
+                };
+                f.p[a] = p;
+                f.pk[a] = pk;
+                f.rho[a] = prm.rho0;
+                f.inv_rho[a] = 1.0 / prm.rho0;
+                f.pr[a] = pk / (prm.rho0 * prm.rho0);
+                f.u[a] = 0.0;
+                f.w[a] = 0.0;
+            }
             let mut m: f64 = 0.0;
             for a in 0..pt.len() {
                 if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 || pt.z[a] < 0.0 {
@@ -546,7 +972,7 @@ mod tests {
                 }
                 let (mut fx, mut fz) = (0.0, 0.0);
                 grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
-                    let pf = pair_force(&prm, &pt, &view, &stress, None, a, b, dx, dz, k.f(r));
+                    let pf = pair_force(&prm, &f, a, b, dx, dz, r * r, k.f(r));
                     fx += pf.pressure[0];
                     fz += pf.pressure[1];
                 });
@@ -560,54 +986,36 @@ mod tests {
     }
 
     /// The Bonet–Lok corrected gradient reproduces a linear field's
-    /// gradient exactly on a perturbed particle set; the plain one does not.
+    /// gradient exactly on a perturbed particle set; the plain one does not;
+    /// and pass A's accumulated matrix equals a plain neighbour loop's.
     #[test]
     fn kernel_correction_exact_for_linear_field() {
-        let case = physics::Case::paper()
-            .with_overrides(&["sph.particle_spacing=0.004"])
-            .unwrap();
-        let (mut pt, _) = crate::particles::Particles::lattice(&case, &|_| 0.0);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        for i in 0..pt.len() {
-            if pt.kind[i] == Kind::Fluid {
-                pt.x[i] = (pt.x[i] + rng.gen_range(-0.0008..0.0008)).rem_euclid(0.2);
-                pt.z[i] += rng.gen_range(-0.0008..0.0008);
-            }
-        }
-        let prm = Params::of(&case);
+        let (case, pt, grid) = perturbed(0.0008, 11);
+        let prm = Params {
+            kgc: true,
+            ..Params::of(&case)
+        };
         let k = WendlandC2::new(prm.h);
-        let mut grid = Grid::new(prm.length, -0.03, 0.11, k.support());
-        grid.build(&pt.x, &pt.z);
-        let mut nl = NeighbourList::default();
-        nl.build(&k, &grid, &pt.x, &pt.z, 64);
-        let view: Vec<View> = (0..pt.len())
-            .map(|a| View {
-                vol: pt.mass[a] / prm.rho0,
-                ..View::default()
-            })
-            .collect();
-        // the matrix pass A accumulates in its own loop is the same
-        let (mut pa, mut stress, mut lmat) = (Vec::new(), Vec::new(), Vec::new());
-        let prm_kgc = Params { kgc: true, ..prm };
-        pass_a(&prm_kgc, &nl, &pt, &view, &mut pa, &mut stress, &mut lmat);
+        let mut f = Fields::default();
+        prepare(&pt, &mut f);
+        pass_wall(k, &prm, &grid, &pt, &mut f);
+        pass_a(k, &prm, &grid, &pt, &mut f);
         let (mut worst_c, mut worst_plain): (f64, f64) = (0.0, 0.0);
-        for (a, la) in lmat.iter().enumerate() {
+        for a in 0..pt.len() {
             if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 {
                 continue;
             }
-            let l = correction_matrix(&nl, &view, a);
-            for (li, lpi) in l.iter().zip(la) {
-                assert_relative_eq!(*li, *lpi, max_relative = 1e-12, epsilon = 1e-12);
+            let l = correction_matrix(k, &grid, &pt, &f, a);
+            for (lc, fl) in l.iter().zip(&f.l) {
+                assert_relative_eq!(*lc, fl[a], max_relative = 1e-12, epsilon = 1e-12);
             }
             let (mut gx, mut gz) = (0.0, 0.0);
-            for j in nl.range(a) {
-                let b = nl.idx[j] as usize;
-                let (dx, dz) = (nl.dx[j], nl.dz[j]);
+            grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
                 let dphi = -(3.0 * dx + 5.0 * dz); // φ = 3x + 5z, φ_b − φ_a
-                let fv = nl.f[j] * view[b].vol;
+                let fv = k.f(r) * f.vol[b];
                 gx += dphi * dx * fv;
                 gz += dphi * dz * fv;
-            }
+            });
             worst_plain = worst_plain.max((gx - 3.0).abs()).max((gz - 5.0).abs());
             let (cx, cz) = (l[0] * gx + l[1] * gz, l[1] * gx + l[2] * gz);
             worst_c = worst_c.max((cx - 3.0).abs()).max((cz - 5.0).abs());
@@ -617,5 +1025,79 @@ mod tests {
             worst_plain > 1e-2,
             "plain gradient unexpectedly exact: {worst_plain}"
         );
+    }
+
+    /// Every field of an evaluation, as bits.
+    fn evaluate_bits<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles) -> Vec<u64> {
+        let mut f = Fields::default();
+        prepare(pt, &mut f);
+        pass_wall(k, prm, grid, pt, &mut f);
+        pass_a(k, prm, grid, pt, &mut f);
+        pass_b(k, prm, grid, pt, &mut f);
+        let mut v: Vec<f64> = Vec::new();
+        for a in 0..pt.len() {
+            let r = f.a[a];
+            v.extend([f.p[a], f.rho[a], f.u[a], f.w[a], r.drho]);
+            v.extend(
+                r.grad
+                    .iter()
+                    .chain(&r.grad_rho)
+                    .chain(&r.grad_c)
+                    .chain(&r.moment),
+            );
+            v.extend(f.acc[a]);
+        }
+        v.into_iter().map(f64::to_bits).collect()
+    }
+
+    /// The block loops give the same bits as a plain pair-by-pair sum up to
+    /// round-off, the same bits with the AVX2 lanes as with the portable
+    /// ones, and the same bits on 1 and 2 threads.
+    #[test]
+    fn passes_agree_across_lanes_threads_and_a_plain_sum() {
+        let (case, pt, grid) = perturbed(0.0008, 5);
+        for (kernel, kgc) in [("wendland", true), ("cubic", false)] {
+            let prm = Params {
+                kgc,
+                ..Params::of(&case)
+            };
+            let run = |portable: bool, threads: usize| {
+                PORTABLE_ONLY.store(portable, std::sync::atomic::Ordering::SeqCst);
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let bits = pool.install(|| match kernel {
+                    "cubic" => evaluate_bits(CubicSpline::new(prm.h), &prm, &grid, &pt),
+                    _ => evaluate_bits(WendlandC2::new(prm.h), &prm, &grid, &pt),
+                });
+                PORTABLE_ONLY.store(false, std::sync::atomic::Ordering::SeqCst);
+                bits
+            };
+            let reference = run(true, 1);
+            assert_eq!(run(false, 1), reference, "{kernel}: AVX2 lanes differ");
+            assert_eq!(run(false, 2), reference, "{kernel}: 2 threads differ");
+            // Dρ/Dt against a plain pair loop (same terms, other order)
+            let k = WendlandC2::new(prm.h);
+            if kernel == "wendland" {
+                let mut f = Fields::default();
+                prepare(&pt, &mut f);
+                pass_wall(k, &prm, &grid, &pt, &mut f);
+                pass_a(k, &prm, &grid, &pt, &mut f);
+                pass_b(k, &prm, &grid, &pt, &mut f);
+                for a in (0..pt.len()).filter(|&a| pt.kind[a] == Kind::Fluid) {
+                    let (mut ax, mut az) = (0.0, 0.0);
+                    grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
+                        let pf = pair_force(&prm, &f, a, b, dx, dz, r * r, k.f(r));
+                        ax += pf.pressure[0] + pf.laminar[0] + pf.turbulent[0];
+                        az += pf.pressure[1] + pf.laminar[1] + pf.turbulent[1];
+                    });
+                    ax += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
+                    az -= prm.g;
+                    assert_relative_eq!(ax, f.acc[a][0], epsilon = 1e-9, max_relative = 1e-9);
+                    assert_relative_eq!(az, f.acc[a][1], epsilon = 1e-9, max_relative = 1e-9);
+                }
+            }
+        }
     }
 }

@@ -12,6 +12,8 @@
 
 use std::f64::consts::PI;
 
+use crate::lanes::Lanes;
+
 /// A radially symmetric 2-D kernel with compact support `2h`.
 pub trait Kernel: Copy + Send + Sync + 'static {
     /// Kernel with smoothing length `h` (m).
@@ -22,6 +24,11 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn f(&self, r: f64) -> f64;
     /// Support radius 2h (m).
     fn support(&self) -> f64;
+    /// F on four lanes for 0 < r < 2h (other lanes are masked by the
+    /// caller: their value is unspecified).
+    fn f_lanes<S: Lanes>(&self, s: S, r: S::V) -> S::V;
+    /// W on four lanes, 0 beyond 2h (r = 0 unspecified, masked by the caller).
+    fn w_lanes<S: Lanes>(&self, s: S, r: S::V) -> S::V;
 }
 
 /// Cubic B-spline (Monaghan & Lattanzio 1985), eq (K.1).
@@ -67,6 +74,30 @@ impl Kernel for CubicSpline {
     fn support(&self) -> f64 {
         2.0 * self.h
     }
+    #[inline(always)]
+    fn f_lanes<S: Lanes>(&self, s: S, r: S::V) -> S::V {
+        let q = s.mul(r, s.splat(self.inv_h));
+        let zero = s.splat(0.0);
+        let t2 = s.max(s.sub(s.splat(2.0), q), zero);
+        let t1 = s.max(s.sub(s.splat(1.0), q), zero);
+        let c = s.splat(self.sigma * self.inv_h * self.inv_h);
+        let poly = s.sub(
+            s.mul(s.mul(s.splat(3.0), t1), t1),
+            s.mul(s.mul(s.splat(0.75), t2), t2),
+        );
+        s.div(s.mul(c, poly), q)
+    }
+    #[inline(always)]
+    fn w_lanes<S: Lanes>(&self, s: S, r: S::V) -> S::V {
+        // W = σ (¼ t2³ − t1³), t2 = (2 − q)₊, t1 = (1 − q)₊
+        let q = s.mul(r, s.splat(self.inv_h));
+        let zero = s.splat(0.0);
+        let t2 = s.max(s.sub(s.splat(2.0), q), zero);
+        let t1 = s.max(s.sub(s.splat(1.0), q), zero);
+        let a = s.mul(s.mul(s.mul(s.splat(0.25), t2), t2), t2);
+        let b = s.mul(s.mul(t1, t1), t1);
+        s.mul(s.splat(self.sigma), s.sub(a, b))
+    }
 }
 
 /// Wendland C2 (Wendland 1995), eq (K.2).
@@ -105,6 +136,22 @@ impl Kernel for WendlandC2 {
     }
     fn support(&self) -> f64 {
         2.0 * self.h
+    }
+    #[inline(always)]
+    fn f_lanes<S: Lanes>(&self, s: S, r: S::V) -> S::V {
+        // the same products in the same order as `f`
+        let q = s.mul(r, s.splat(self.inv_h));
+        let t = s.max(s.sub(s.splat(1.0), s.mul(s.splat(0.5), q)), s.splat(0.0));
+        let c = s.splat(-5.0 * self.sigma * self.inv_h * self.inv_h);
+        s.mul(s.mul(s.mul(c, t), t), t)
+    }
+    #[inline(always)]
+    fn w_lanes<S: Lanes>(&self, s: S, r: S::V) -> S::V {
+        let q = s.mul(r, s.splat(self.inv_h));
+        let t = s.max(s.sub(s.splat(1.0), s.mul(s.splat(0.5), q)), s.splat(0.0));
+        let t2 = s.mul(t, t);
+        let poly = s.add(s.mul(s.splat(2.0), q), s.splat(1.0));
+        s.mul(s.mul(s.mul(s.splat(self.sigma), t2), t2), poly)
     }
 }
 
@@ -152,6 +199,37 @@ mod tests {
         }
         assert_eq!(k.w(2.0 * h), 0.0);
         assert_eq!(k.f(2.0 * h), 0.0);
+    }
+
+    /// The four-lane kernels agree with the scalar ones (Wendland F to the
+    /// bit: the same products in the same order).
+    fn lanes_agree<K: Kernel>(h: f64, exact_f: bool) {
+        let k = K::new(h);
+        let s = crate::lanes::Portable;
+        for i in 1..80 {
+            let r = i as f64 * 0.025 * h;
+            let rs = [r, r * 0.999, r * 1.001, 0.5 * r];
+            let (f, w) = (k.f_lanes(s, rs), k.w_lanes(s, rs));
+            for l in 0..4 {
+                let scale = k.w(0.0) / (h * h);
+                if exact_f {
+                    assert_eq!(f[l].to_bits(), k.f(rs[l]).to_bits());
+                } else {
+                    assert!((f[l] - k.f(rs[l])).abs() < 1e-12 * scale);
+                }
+                assert!(
+                    (w[l] - k.w(rs[l])).abs() < 1e-12 * k.w(0.0),
+                    "W at r/h = {}",
+                    rs[l] / h
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn lane_kernels_agree_with_scalar() {
+        lanes_agree::<WendlandC2>(0.008, true);
+        lanes_agree::<CubicSpline>(0.0052, false);
     }
 
     #[test]

@@ -19,6 +19,7 @@ pub mod averaging;
 pub mod checkpoint;
 pub mod forces;
 pub mod kernel;
+pub mod lanes;
 pub mod neighbours;
 pub mod particles;
 pub mod solver;

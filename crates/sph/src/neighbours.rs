@@ -1,9 +1,19 @@
-//! Cell-linked list, periodic in x (minimum image), rebuilt every step by a
-//! counting sort of the particles by cell: O(N), and the sorted order is
-//! used to permute the particle arrays for memory locality.
-//!
-//! Cells are at least the kernel support 2h wide, so all neighbours of a
-//! particle are in its own and the eight surrounding cells.
+//! Cell-linked list, periodic in x (minimum image), rebuilt every
+//! evaluation by a counting sort of the particles by cell: O(N). The solver
+//! permutes the particle arrays into that order before each evaluation, so
+//! a cell is a contiguous index range, and so is each row of a particle's
+//! stencil: cells are support/2 wide and rows are stored column after
+//! column, so the ±2 columns of one row are one index range (two at the
+//! periodic seam). The force passes loop over these ranges directly
+//! ([`Grid::segments`]): no neighbour lists are stored, and the loops read
+//! contiguous memory the compiler vectorises (docs/performance.md).
+
+/// The column runs (first, last, x shift) of one column's stencil.
+type Runs = [(usize, usize, f64); 2 * REACH + 1];
+
+/// Most segments of one stencil: 2·REACH + 1 rows of at most 2·REACH + 1
+/// runs (columns one by one on very short domains).
+pub const SEGMENTS: usize = (2 * REACH + 1) * (2 * REACH + 1);
 
 /// The cell grid and the particles sorted by cell.
 #[derive(Debug, Clone)]
@@ -25,12 +35,59 @@ pub struct Grid {
     /// their particles next to it (deduplicated, shift NaN = use the
     /// minimum image, when there are too few columns).
     cols: Vec<([(usize, f64); 2 * REACH + 1], usize)>,
+    /// Per column: the stencil's columns as at most two runs of adjacent
+    /// columns (first, last, x shift), when there are enough columns for
+    /// runs to be disjoint (`safe`); otherwise one run per column with a
+    /// NaN shift (minimum image per candidate).
+    runs: Vec<(Runs, usize)>,
     /// Sorted order is the identity (cells are contiguous index ranges).
     identity: bool,
 }
 
+/// One contiguous candidate range of a particle's stencil: indices
+/// `start..end`, whose x positions are seen shifted by `shift` (m), or
+/// through the minimum image where `shift` is NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// First index.
+    pub start: usize,
+    /// One past the last index.
+    pub end: usize,
+    /// x shift (m) of the candidates, NaN = minimum image.
+    pub shift: f64,
+}
+
 /// Cells are support/REACH wide; the search covers ±REACH cells.
 const REACH: usize = 2;
+
+/// The deduplicated columns ix−REACH..=ix+REACH with the x shift that maps
+/// their particles next to column ix (NaN = minimum image, too few columns).
+fn cols_of(
+    ix: usize,
+    ncx: usize,
+    length: f64,
+    safe: bool,
+) -> ([(usize, f64); 2 * REACH + 1], usize) {
+    let mut c = [(0usize, f64::NAN); 2 * REACH + 1];
+    let mut n = 0;
+    for d in -(REACH as isize)..=REACH as isize {
+        let j = (ix as isize + d).rem_euclid(ncx as isize) as usize;
+        let shift = if !safe {
+            f64::NAN
+        } else if ix as isize + d < 0 {
+            -length
+        } else if ix as isize + d >= ncx as isize {
+            length
+        } else {
+            0.0
+        };
+        if !c[..n].iter().any(|e| e.0 == j) {
+            c[n] = (j, shift);
+            n += 1;
+        }
+    }
+    (c, n)
+}
 
 impl Grid {
     /// Grid over x ∈ [0, L), z ∈ [z_lo, z_hi] with cells of at least
@@ -41,27 +98,30 @@ impl Grid {
         let cell_w = length / ncx as f64;
         let ncz = (((z_hi - z_lo) / cell).ceil() as usize).max(1);
         let safe = ncx > 2 * REACH;
-        let cols = (0..ncx)
+        let cols = (0..ncx).map(|ix| cols_of(ix, ncx, length, safe)).collect();
+        let runs = (0..ncx)
             .map(|ix| {
-                let mut c = [(0usize, f64::NAN); 2 * REACH + 1];
-                let mut n = 0;
-                for d in -(REACH as isize)..=REACH as isize {
-                    let j = (ix as isize + d).rem_euclid(ncx as isize) as usize;
-                    let shift = if !safe {
-                        f64::NAN
-                    } else if ix as isize + d < 0 {
-                        -length
-                    } else if ix as isize + d >= ncx as isize {
-                        length
-                    } else {
-                        0.0
-                    };
-                    if !c[..n].iter().any(|e| e.0 == j) {
-                        c[n] = (j, shift);
-                        n += 1;
+                let mut r = [(0usize, 0usize, f64::NAN); 2 * REACH + 1];
+                if !safe {
+                    let (c, n) = cols_of(ix, ncx, length, safe);
+                    for (k, e) in c[..n].iter().enumerate() {
+                        r[k] = (e.0, e.0, f64::NAN);
                     }
+                    return (r, n);
                 }
-                (c, n)
+                let (lo, hi) = (ix as isize - REACH as isize, ix as isize + REACH as isize);
+                let mut n = 0;
+                if lo < 0 {
+                    r[n] = ((lo + ncx as isize) as usize, ncx - 1, -length);
+                    n += 1;
+                }
+                r[n] = (lo.max(0) as usize, (hi as usize).min(ncx - 1), 0.0);
+                n += 1;
+                if hi >= ncx as isize {
+                    r[n] = (0, (hi - ncx as isize) as usize, length);
+                    n += 1;
+                }
+                (r, n)
             })
             .collect();
         Grid {
@@ -76,6 +136,7 @@ impl Grid {
             sorted: Vec::new(),
             cell_of: Vec::new(),
             cols,
+            runs,
             identity: false,
         }
     }
@@ -126,6 +187,68 @@ impl Grid {
             d += self.length;
         }
         d
+    }
+
+    /// Is the sorted order the identity (the particle arrays are in cell
+    /// order, as [`Grid::segments`] needs)?
+    pub fn is_identity(&self) -> bool {
+        self.identity
+    }
+
+    /// Number of particles the grid was built for.
+    pub fn len(&self) -> usize {
+        self.sorted.len()
+    }
+
+    /// Built for no particles?
+    pub fn is_empty(&self) -> bool {
+        self.sorted.is_empty()
+    }
+
+    /// Search radius (m).
+    pub fn support(&self) -> f64 {
+        self.support2.sqrt()
+    }
+
+    /// Search radius squared (m²).
+    #[inline(always)]
+    pub fn support2(&self) -> f64 {
+        self.support2
+    }
+
+    /// Periodic length of the grid (m).
+    pub fn period(&self) -> f64 {
+        self.length
+    }
+
+    /// The contiguous candidate ranges of the stencil of a particle at
+    /// (xa, za), in a fixed order (rows bottom to top, runs left to right);
+    /// valid when the particle arrays are in cell order ([`Grid::is_identity`]).
+    /// Returns the segments and their number.
+    #[inline(always)]
+    pub fn segments(&self, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
+        let (ix, iz) = self.cell_coords(xa, za);
+        let (runs, nr) = &self.runs[ix];
+        let z_lo = iz.saturating_sub(REACH);
+        let z_hi = (iz + REACH).min(self.ncz - 1);
+        let mut out = [Segment {
+            start: 0,
+            end: 0,
+            shift: 0.0,
+        }; SEGMENTS];
+        let mut n = 0;
+        for row in z_lo..=z_hi {
+            let base = row * self.ncx;
+            for &(c0, c1, shift) in &runs[..*nr] {
+                let start = self.cell_start[base + c0] as usize;
+                let end = self.cell_start[base + c1 + 1] as usize;
+                if end > start {
+                    out[n] = Segment { start, end, shift };
+                    n += 1;
+                }
+            }
+        }
+        (out, n)
     }
 
     /// Call `f(b, dx, dz, r)` for every particle b ≠ a within the support of
@@ -220,230 +343,6 @@ mod tests {
                     for b in want { prop_assert!(got.contains(&b)); }
                 }
             }
-        }
-    }
-}
-
-/// Per-particle neighbour lists of one evaluation: index, r_ab and
-/// F_ab = (1/r) dW/dr, built once from the cell grid and reused by every
-/// pass (the candidate test is branch-free; the kernel is evaluated once
-/// per pair).
-#[derive(Debug, Clone, Default)]
-pub struct NeighbourList {
-    /// Slots per particle.
-    pub cap: usize,
-    /// Neighbours of particle a: slots a·cap .. a·cap + count[a].
-    pub count: Vec<u32>,
-    /// Neighbour index b.
-    pub idx: Vec<u32>,
-    /// x_a − x_b (m), minimum image.
-    pub dx: Vec<f64>,
-    /// z_a − z_b (m).
-    pub dz: Vec<f64>,
-    /// F_ab (1/m⁴).
-    pub f: Vec<f64>,
-}
-
-impl NeighbourList {
-    /// Neighbour slots of particle a.
-    #[inline(always)]
-    pub fn range(&self, a: usize) -> std::ops::Range<usize> {
-        let s = a * self.cap;
-        s..s + self.count[a] as usize
-    }
-
-    /// Recompute r_ab and F_ab of the listed pairs for moved particles
-    /// (pairs beyond the support get F = 0 exactly).
-    pub fn refresh<K: crate::kernel::Kernel>(&mut self, k: &K, grid: &Grid, x: &[f64], z: &[f64]) {
-        use rayon::prelude::*;
-        let cap = self.cap;
-        let count = &self.count;
-        let idx = &self.idx;
-        self.dx
-            .par_chunks_mut(cap)
-            .zip(self.dz.par_chunks_mut(cap))
-            .zip(self.f.par_chunks_mut(cap))
-            .enumerate()
-            .with_min_len(256)
-            .for_each(|(a, ((ddx, ddz), ff))| {
-                let m = count[a] as usize;
-                let (xa, za) = (x[a], z[a]);
-                let ib = &idx[a * cap..a * cap + m];
-                for j in 0..m {
-                    let b = ib[j] as usize;
-                    let dx = grid.dx(xa, x[b]);
-                    let dz = za - z[b];
-                    ddx[j] = dx;
-                    ddz[j] = dz;
-                    ff[j] = k.f((dx * dx + dz * dz).sqrt());
-                }
-            });
-    }
-
-    /// Build from the grid (which must be built for these positions), with
-    /// all pairs closer than the grid's search radius (support + skin).
-    /// `cap_hint` slots per particle; grows (and rebuilds) on overflow.
-    pub fn build<K: crate::kernel::Kernel>(
-        &mut self,
-        k: &K,
-        grid: &Grid,
-        x: &[f64],
-        z: &[f64],
-        cap_hint: usize,
-    ) {
-        use rayon::prelude::*;
-        let n = x.len();
-        if self.cap < cap_hint {
-            self.cap = cap_hint;
-        }
-        loop {
-            let cap = self.cap;
-            self.count.resize(n, 0);
-            self.idx.resize(n * cap, 0);
-            self.dx.resize(n * cap, 0.0);
-            self.dz.resize(n * cap, 0.0);
-            self.f.resize(n * cap, 0.0);
-            let overflow = std::sync::atomic::AtomicBool::new(false);
-            self.count
-                .par_iter_mut()
-                .zip(self.idx.par_chunks_mut(cap))
-                .zip(self.dx.par_chunks_mut(cap))
-                .zip(self.dz.par_chunks_mut(cap))
-                .zip(self.f.par_chunks_mut(cap))
-                .enumerate()
-                .with_min_len(256)
-                .for_each(|(a, ((((cnt, idx), ddx), ddz), ff))| {
-                    let m = grid.candidates(a, x, z, idx, ddx, ddz);
-                    if m > cap {
-                        overflow.store(true, std::sync::atomic::Ordering::Relaxed);
-                        *cnt = 0;
-                        return;
-                    }
-                    for j in 0..m {
-                        let r = (ddx[j] * ddx[j] + ddz[j] * ddz[j]).sqrt();
-                        ff[j] = k.f(r);
-                    }
-                    *cnt = m as u32;
-                });
-            if !overflow.load(std::sync::atomic::Ordering::Relaxed) {
-                return;
-            }
-            self.cap = self.cap * 3 / 2 + 8;
-        }
-    }
-}
-
-impl Grid {
-    /// Write the neighbours of a (within the support, b ≠ a) into the
-    /// slices, in the fixed cell order; returns their number, or
-    /// `slots.len() + 1` if they do not fit.
-    #[inline(always)]
-    fn candidates(
-        &self,
-        a: usize,
-        x: &[f64],
-        z: &[f64],
-        idx: &mut [u32],
-        ddx: &mut [f64],
-        ddz: &mut [f64],
-    ) -> usize {
-        let cap = idx.len();
-        let (xa, za) = (x[a], z[a]);
-        let (ix, iz) = self.cell_coords(xa, za);
-        let (cols, nc) = self.cols[ix];
-        let z_lo = iz.saturating_sub(REACH);
-        let z_hi = (iz + REACH).min(self.ncz - 1);
-        let s2 = self.support2;
-        let mut m = 0usize;
-        for row in z_lo..=z_hi {
-            for &(col, shift) in &cols[..nc] {
-                let c = row * self.ncx + col;
-                let (s, e) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-                if e - s > cap - m.min(cap) {
-                    // slow path near overflow: exact check per candidate
-                    for k in s..e {
-                        let b = self.sorted[k] as usize;
-                        let dx = if shift.is_nan() {
-                            self.dx(xa, x[b])
-                        } else {
-                            xa - (x[b] + shift)
-                        };
-                        let dz = za - z[b];
-                        let r2 = dx * dx + dz * dz;
-                        if r2 < s2 && r2 > 0.0 && b != a {
-                            if m == cap {
-                                return cap + 1;
-                            }
-                            idx[m] = b as u32;
-                            ddx[m] = dx;
-                            ddz[m] = dz;
-                            m += 1;
-                        }
-                    }
-                    continue;
-                }
-                // fast path: branch-free append (room for e - s more)
-                if self.identity && !shift.is_nan() {
-                    let xs = &x[s..e];
-                    let zs = &z[s..e];
-                    for (o, (&xb, &zb)) in xs.iter().zip(zs).enumerate() {
-                        let b = s + o;
-                        let dx = xa - (xb + shift);
-                        let dz = za - zb;
-                        let r2 = dx * dx + dz * dz;
-                        idx[m] = b as u32;
-                        ddx[m] = dx;
-                        ddz[m] = dz;
-                        m += (r2 < s2 && r2 > 0.0 && b != a) as usize;
-                    }
-                } else {
-                    for &b in &self.sorted[s..e] {
-                        let bi = b as usize;
-                        let dx = if shift.is_nan() {
-                            self.dx(xa, x[bi])
-                        } else {
-                            xa - (x[bi] + shift)
-                        };
-                        let dz = za - z[bi];
-                        let r2 = dx * dx + dz * dz;
-                        idx[m] = b;
-                        ddx[m] = dx;
-                        ddz[m] = dz;
-                        m += (r2 < s2 && r2 > 0.0 && bi != a) as usize;
-                    }
-                }
-            }
-        }
-        m
-    }
-}
-
-#[cfg(test)]
-mod list_tests {
-    use super::*;
-    use crate::kernel::{Kernel, WendlandC2};
-    use rand::{Rng, SeedableRng};
-
-    #[test]
-    fn list_equals_grid_walk_and_grows() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let l = 0.1;
-        let n = 2000;
-        let x: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..l)).collect();
-        let z: Vec<f64> = (0..n).map(|_| rng.gen_range(0.0..0.05)).collect();
-        let k = WendlandC2::new(0.004);
-        let mut g = Grid::new(l, -0.01, 0.06, k.support());
-        g.build(&x, &z);
-        let mut nl = NeighbourList::default();
-        nl.build(&k, &g, &x, &z, 4); // far too small: must grow
-        for a in 0..n {
-            let mut want = Vec::new();
-            g.for_each_neighbour(a, &x, &z, |b, dx, _, r| want.push((b, dx, k.f(r))));
-            let got: Vec<(usize, f64, f64)> = nl
-                .range(a)
-                .map(|j| (nl.idx[j] as usize, nl.dx[j], nl.f[j]))
-                .collect();
-            assert_eq!(got, want);
         }
     }
 }

@@ -82,8 +82,11 @@ impl Particles {
 
     /// Initial state (SPEC §3): fluid on the lattice from z_b to H at
     /// hydrostatic density ρ = ρ0 + ρ0 g (H − z)/c0² (the EOS inverted),
-    /// velocity `u0(z)`, mass ρ0 d_p d_z; `wall_layers` rows of wall particles
-    /// at z_b − (k + ½) d_p, mass ρ0 d_p², hydrostatic density (used by DBC).
+    /// velocity `u0(z)`, mass ρ d_p d_z; `wall_layers` rows of wall particles
+    /// at z_b − (k + ½) d_p, hydrostatic density (used by DBC), mass ρ d_p².
+    /// Each particle's volume m/ρ is thus its lattice cell: the column stands
+    /// at H from the start whatever c0 (with mass ρ0 d_p d_z it would settle
+    /// by ≈ g H / (2 c0²), 0.5 % of the depth at c0 = 10 √(gH); docs/sph.md).
     pub fn lattice(case: &Case, u0: &dyn Fn(f64) -> f64) -> (Particles, Lattice) {
         let lat = Lattice::of(case);
         let rho0 = case.flow.density;
@@ -103,14 +106,15 @@ impl Particles {
             kind: Vec::with_capacity(nf + nw),
             id: Vec::with_capacity(nf + nw),
         };
-        let mut push = |x: f64, z: f64, u: f64, m: f64, kind: Kind| {
+        let mut push = |x: f64, z: f64, u: f64, cell: f64, kind: Kind| {
             let id = p.x.len() as u32;
+            let rho = rho0 + rho0 * g * (hsurf - z) / c2;
             p.x.push(x);
             p.z.push(z);
             p.u.push(u);
             p.w.push(0.0);
-            p.rho.push(rho0 + rho0 * g * (hsurf - z) / c2);
-            p.mass.push(m);
+            p.rho.push(rho);
+            p.mass.push(rho * cell);
             p.kind.push(kind);
             p.id.push(id);
         };
@@ -122,7 +126,7 @@ impl Particles {
                     (i as f64 + 0.5) * lat.dx,
                     z,
                     u,
-                    rho0 * lat.dx * lat.dz,
+                    lat.dx * lat.dz,
                     Kind::Fluid,
                 );
             }
@@ -134,7 +138,7 @@ impl Particles {
                     (i as f64 + 0.5) * lat.dx,
                     z,
                     0.0,
-                    rho0 * lat.dx * lat.dx,
+                    lat.dx * lat.dx,
                     Kind::Wall,
                 );
             }
@@ -142,13 +146,8 @@ impl Particles {
         (p, lat)
     }
 
-    /// Reorder every array: new index i holds old index `order[i]`.
+    /// Reorder every array: new index i holds old index `order[i]` (see [`apply`]).
     pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            tmp.clear();
-            tmp.extend(order.iter().map(|&o| v[o as usize]));
-            std::mem::swap(v, tmp);
-        }
         apply(&mut self.x, order, scratch);
         apply(&mut self.z, order, scratch);
         apply(&mut self.u, order, scratch);
@@ -169,6 +168,14 @@ impl Particles {
         }
         idx
     }
+}
+
+/// Reorder one array: new index i holds old index `order[i]` (`tmp` is
+/// scratch space).
+pub fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+    tmp.clear();
+    tmp.extend(order.iter().map(|&o| v[o as usize]));
+    std::mem::swap(v, tmp);
 }
 
 #[cfg(test)]
@@ -192,7 +199,7 @@ mod tests {
         assert!((top + 0.5 * lat.dz - case.flow.depth).abs() < 1e-12);
         let volume: f64 = (0..p.len())
             .filter(|&i| p.kind[i] == Kind::Fluid)
-            .map(|i| p.mass[i] / case.flow.density)
+            .map(|i| p.mass[i] / p.rho[i])
             .sum();
         assert!((volume / case.sph.length - case.column_height()).abs() < 1e-12);
         assert_eq!(p.len(), 50 * lat.nz + 50 * case.wall_layers());

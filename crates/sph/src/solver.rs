@@ -8,10 +8,25 @@
 //!   φ^{n+1} = 2 φ^{n+½} − φ^n
 //!   shifting (optional), walls fixed
 //! ```
+//! or, with `sph.integrator = "symplectic"` (the default; docs/sph.md §4),
+//! one force evaluation per step, density first:
+//!
+//! ```text
+//!   cell sort + permute;  pass W, pass A on φ^n  → Dρ^n, ∇u^n, τ^n
+//!   ρ^{n+1} = ρ^n + dt Dρ^n
+//!   pass W, pass B with P(ρ^{n+1})               → a^n
+//!   u^{n+1} = u^n + dt a^n,   x^{n+1} = x^n + dt u^{n+1}
+//!   dt_{n+1} = limits(u^{n+1}, a^n, ∇u^n)        (kept in `dt`, checkpointed)
+//! ```
+//! Each half of the acoustic pair (ρ, u) and of (x, u) is a symplectic
+//! Euler step, so acoustic modes neither grow nor decay by the integrator
+//! (stable for ω dt < 2), where forward Euler would amplify them.
+//!
 //! Samples (averages, plane flux, history) are taken on φ^n right after the
-//! first evaluation of a step, so they reuse its fields.
+//! first evaluation of a step (after pass A for the symplectic step), so
+//! they reuse its fields.
 
-use physics::{Case, KernelKind, PressureGradient};
+use physics::{Case, Integrator, KernelKind, PressureGradient};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -19,8 +34,8 @@ use serde::{Deserialize, Serialize};
 use crate::averaging::{BinAccumulator, PlaneAccumulator, Sample, WindowAccumulator};
 use crate::forces::{self, Fields, Params};
 use crate::kernel::{CubicSpline, Kernel, WendlandC2};
-use crate::neighbours::{Grid, NeighbourList};
-use crate::particles::{Kind, Lattice, Particles};
+use crate::neighbours::Grid;
+use crate::particles::{self, Kind, Lattice, Particles};
 use crate::timestep::{self, DtLimit};
 
 /// Solver state (everything a checkpoint must hold is in `parts`, `t`,
@@ -30,6 +45,8 @@ pub struct Solver {
     pub prm: Params,
     /// Kernel choice.
     pub kernel: KernelKind,
+    /// Time integrator.
+    pub integrator: Integrator,
     /// Initial lattice geometry.
     pub lattice: Lattice,
     /// Particles.
@@ -49,17 +66,10 @@ pub struct Solver {
     /// Thread pool for the parallel passes (`None` = rayon's global pool).
     pub pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     grid: Grid,
-    nl: NeighbourList,
-    cap_hint: usize,
     saved: [Vec<f64>; 5],
     order: Vec<u32>,
     scratch: Vec<f64>,
 }
-
-/// Verlet skin of the neighbour lists, as a fraction of the support 2h:
-/// the list built at the start of a step is reused (with fresh distances)
-/// by the corrector unless particles may have moved closer than this.
-pub const SKIN: f64 = 0.05;
 
 /// Wall time spent per stage (s), accumulated over steps.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -107,13 +117,14 @@ impl Solver {
         step: u64,
     ) -> Solver {
         let prm = Params::of(case);
-        let support = 2.0 * prm.h * (1.0 + SKIN);
+        let support = 2.0 * prm.h;
         let hh = prm.depth - prm.bed;
         let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
         let grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
         Solver {
             prm,
             kernel: case.sph.kernel,
+            integrator: case.sph.integrator,
             lattice,
             parts,
             t,
@@ -124,13 +135,6 @@ impl Solver {
             pool: None,
             timings: Timings::default(),
             grid,
-            nl: NeighbourList::default(),
-            cap_hint: {
-                let s = 2.0 * prm.h * (1.0 + SKIN);
-                (1.5 * std::f64::consts::PI * s * s / (lattice.dx * lattice.dz.min(lattice.dx)))
-                    .ceil() as usize
-                    + 8
-            },
             saved: Default::default(),
             order: Vec::new(),
             scratch: Vec::new(),
@@ -156,80 +160,143 @@ impl Solver {
             .count()
     }
 
-    /// Cell sort and permute all particle arrays (locality).
-    fn sort(&mut self) {
-        self.grid.build(&self.parts.x, &self.parts.z);
-        self.order.clear();
-        self.order.extend_from_slice(&self.grid.sorted);
-        self.parts.permute(&self.order, &mut self.scratch);
-    }
-
-    /// Evaluate every field for the current positions (rebuilds the grid).
-    pub fn evaluate(&mut self) {
-        self.evaluate_with(true);
-    }
-
-    /// Evaluate; `rebuild = false` reuses the neighbour list (fresh distances).
-    fn evaluate_with(&mut self, rebuild: bool) {
-        match self.pool.clone() {
-            Some(pool) => pool.install(|| self.evaluate_here(rebuild)),
-            None => self.evaluate_here(rebuild),
-        }
-    }
-
-    fn evaluate_here(&mut self, rebuild: bool) {
-        match self.kernel {
-            KernelKind::Cubic => self.evaluate_k(CubicSpline::new(self.prm.h), rebuild),
-            KernelKind::Wendland => self.evaluate_k(WendlandC2::new(self.prm.h), rebuild),
-        }
-    }
-
-    fn evaluate_k<K: Kernel>(&mut self, k: K, rebuild: bool) {
-        let tn = Instant::now();
-        if rebuild {
-            self.grid.build(&self.parts.x, &self.parts.z);
-            self.nl
-                .build(&k, &self.grid, &self.parts.x, &self.parts.z, self.cap_hint);
-        } else {
-            self.nl
-                .refresh(&k, &self.grid, &self.parts.x, &self.parts.z);
-        }
-        let f = &mut self.fields;
+    /// Cell sort, permute all particle arrays into cell order (and the
+    /// first `keep` saved arrays of the predictor–corrector with them), and
+    /// build the grid on that order, so that every cell and every stencil
+    /// row is a contiguous index range (docs/performance.md).
+    fn sort(&mut self, keep: usize) {
         let t0 = Instant::now();
-        self.timings.neighbours += (t0 - tn).as_secs_f64();
-        forces::pass_wall(k, &self.prm, &self.nl, &self.parts, &mut f.view);
-        let t1 = Instant::now();
-        forces::pass_a(
-            &self.prm,
-            &self.nl,
-            &self.parts,
-            &f.view,
-            &mut f.a,
-            &mut f.stress,
-            &mut f.lmat,
-        );
+        self.grid.build(&self.parts.x, &self.parts.z);
+        if !self.grid.is_identity() {
+            self.order.clear();
+            self.order.extend_from_slice(&self.grid.sorted);
+            self.parts.permute(&self.order, &mut self.scratch);
+            for v in self.saved.iter_mut().take(keep) {
+                particles::apply(v, &self.order, &mut self.scratch);
+            }
+            self.grid.build(&self.parts.x, &self.parts.z);
+        }
+        debug_assert!(self.grid.is_identity());
+        self.timings.neighbours += t0.elapsed().as_secs_f64();
+    }
+
+    /// Sort the particles into cell order and evaluate every field for the
+    /// current positions.
+    pub fn evaluate(&mut self) {
+        self.sort(0);
+        self.in_pool(|s| match s.kernel {
+            KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
+            KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
+        });
+    }
+
+    /// Passes W, A and B (the particles must be in cell order).
+    fn evaluate_k<K: Kernel>(&mut self, k: K) {
+        self.rates_k(k);
         let t2 = Instant::now();
-        forces::pass_b(
-            &self.prm,
-            &self.nl,
-            &self.parts,
-            &f.view,
-            &f.stress,
-            &f.lmat,
-            &mut f.acc,
-        );
-        let t3 = Instant::now();
+        forces::pass_b(k, &self.prm, &self.grid, &self.parts, &mut self.fields);
+        self.timings.pass_b += t2.elapsed().as_secs_f64();
+    }
+
+    /// Passes W and A (the particles must be in cell order).
+    fn rates_k<K: Kernel>(&mut self, k: K) {
+        let t0 = Instant::now();
+        let f = &mut self.fields;
+        forces::prepare(&self.parts, f);
+        forces::pass_wall(k, &self.prm, &self.grid, &self.parts, f);
+        let t1 = Instant::now();
+        forces::pass_a(k, &self.prm, &self.grid, &self.parts, f);
+        let t2 = Instant::now();
         self.timings.wall += (t1 - t0).as_secs_f64();
         self.timings.pass_a += (t2 - t1).as_secs_f64();
-        self.timings.pass_b += (t3 - t2).as_secs_f64();
+    }
+
+    /// One time step with the case's integrator. `sample` is called on φ^n
+    /// after the first evaluation (fields valid), before anything moves.
+    pub fn step(&mut self, sample: &mut dyn FnMut(&Solver)) {
+        match self.integrator {
+            Integrator::PredictorCorrector => self.step_pc(sample),
+            Integrator::Symplectic => self.step_symplectic(sample),
+        }
+    }
+
+    /// One symplectic step (module docs): one neighbour list, pass A once,
+    /// pass B once; dt was chosen at the end of the previous step (on the
+    /// first step of a run, from a full evaluation of φ^0).
+    fn step_symplectic(&mut self, sample: &mut dyn FnMut(&Solver)) {
+        self.sort(0);
+        self.in_pool(|s| match s.kernel {
+            KernelKind::Cubic => s.rates_k(CubicSpline::new(s.prm.h)),
+            KernelKind::Wendland => s.rates_k(WendlandC2::new(s.prm.h)),
+        });
+        sample(self);
+        self.in_pool(|s| match s.kernel {
+            KernelKind::Cubic => s.symplectic_update(CubicSpline::new(s.prm.h)),
+            KernelKind::Wendland => s.symplectic_update(WendlandC2::new(s.prm.h)),
+        });
+    }
+
+    /// Run `f` on the solver's pool (or the global one).
+    fn in_pool(&mut self, f: impl FnOnce(&mut Solver) + Send) {
+        match self.pool.clone() {
+            Some(pool) => pool.install(|| f(self)),
+            None => f(self),
+        }
+    }
+
+    /// ρ^{n+1}, pass W and pass B with P(ρ^{n+1}), u^{n+1}, x^{n+1}, and
+    /// the time step of the next step.
+    fn symplectic_update<K: Kernel>(&mut self, k: K) {
+        let t3 = Instant::now();
+        if self.dt <= 0.0 {
+            // first step of a run: dt from a full evaluation of φ^0
+            forces::pass_b(k, &self.prm, &self.grid, &self.parts, &mut self.fields);
+            (self.dt, self.limit) = timestep::dt(&self.prm, &self.parts, &self.fields);
+        }
+        let dt = self.dt;
+        let dbc = self.prm.wall == physics::WallKind::Dbc;
+        {
+            let p = &mut self.parts;
+            let fa = &self.fields.a;
+            for ((rho, kind), ra) in p.rho.iter_mut().zip(&p.kind).zip(fa) {
+                if *kind == Kind::Fluid || dbc {
+                    *rho += dt * ra.drho;
+                }
+            }
+        }
+        let t4 = Instant::now();
+        // the new pressure, seen through the same neighbourhoods
+        forces::pass_wall(k, &self.prm, &self.grid, &self.parts, &mut self.fields);
+        let t5 = Instant::now();
+        forces::pass_b(k, &self.prm, &self.grid, &self.parts, &mut self.fields);
+        let t6 = Instant::now();
+        self.timings.wall += (t5 - t4).as_secs_f64();
+        self.timings.pass_b += (t6 - t5).as_secs_f64();
+        let l = self.prm.length;
+        {
+            let p = &mut self.parts;
+            let acc = &self.fields.acc;
+            for (a, ac) in acc.iter().enumerate().take(p.len()) {
+                if p.kind[a] == Kind::Fluid {
+                    p.u[a] += dt * ac[0];
+                    p.w[a] += dt * ac[1];
+                    p.x[a] = (p.x[a] + dt * p.u[a]).rem_euclid(l);
+                    p.z[a] += dt * p.w[a];
+                }
+            }
+        }
+        if self.prm.shifting > 0.0 {
+            self.shift(dt);
+        }
+        self.t += dt;
+        self.step += 1;
+        (self.dt, self.limit) = timestep::dt(&self.prm, &self.parts, &self.fields);
+        self.timings.update += (t4 - t3).as_secs_f64() + t6.elapsed().as_secs_f64();
     }
 
     /// One predictor–corrector step. `sample` is called on φ^n after the
     /// first evaluation (fields valid), before anything moves.
-    pub fn step(&mut self, sample: &mut dyn FnMut(&Solver)) {
-        let t0 = Instant::now();
-        self.sort();
-        self.timings.neighbours += t0.elapsed().as_secs_f64();
+    fn step_pc(&mut self, sample: &mut dyn FnMut(&Solver)) {
         self.evaluate();
         let t1 = Instant::now();
         sample(self);
@@ -245,21 +312,14 @@ impl Solver {
         let half = 0.5 * dt;
         let l = self.prm.length;
         // predictor
-        // can a pair have come closer than the skin during the half step?
-        let (mut vmax, mut amax): (f64, f64) = (0.0, 0.0);
-        for a in 0..n {
-            if self.parts.kind[a] == Kind::Fluid {
-                let p = &self.parts;
-                vmax = vmax.max(p.u[a].abs().max(p.w[a].abs()));
-                let ac = self.fields.acc[a];
-                amax = amax.max(ac[0].abs().max(ac[1].abs()));
-            }
-        }
-        let travel = 2.0 * std::f64::consts::SQRT_2 * (vmax + amax * half) * half;
-        let reuse = travel < 0.5 * SKIN * 2.0 * self.prm.h;
         self.advance(half, false);
         self.timings.update += t1.elapsed().as_secs_f64();
-        self.evaluate_with(!reuse);
+        // re-sort for the corrector's evaluation (φ^n moves along)
+        self.sort(5);
+        self.in_pool(|s| match s.kernel {
+            KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
+            KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
+        });
         let t2 = Instant::now();
         // corrector, then φ^{n+1} = 2 φ^{n+½} − φ^n
         self.advance(half, true);
@@ -386,7 +446,7 @@ impl Solver {
             u: p.u[a],
             w: p.w[a],
             rho,
-            p: f.view[a].p,
+            p: f.p[a],
             tau_model: rho * f.stress[a][1],
             tau_visc: rho * self.prm.nu0 * f.a[a].grad[1],
             drag: self.prm.drag.acceleration(p.z[a], p.u[a]),
@@ -412,9 +472,15 @@ impl Solver {
     /// current): for every pair with a above and b below plane z_k,
     /// τ_k += −m_a f_ab,x / L by kind.
     pub fn accumulate_planes(&self, planes: &mut PlaneAccumulator) {
+        match self.kernel {
+            KernelKind::Cubic => self.planes_k(CubicSpline::new(self.prm.h), planes),
+            KernelKind::Wendland => self.planes_k(WendlandC2::new(self.prm.h), planes),
+        }
+    }
+
+    fn planes_k<K: Kernel>(&self, k: K, planes: &mut PlaneAccumulator) {
         let p = &self.parts;
         let f = &self.fields;
-        let nl = &self.nl;
         let nz = planes.z.len();
         let z0 = planes.z[0];
         let dz = if nz > 1 {
@@ -430,30 +496,22 @@ impl Solver {
             }
             let za = p.z[a];
             let ma = p.mass[a];
-            for j in nl.range(a) {
-                let b = nl.idx[j] as usize;
+            forces::for_each_pair(k, &self.grid, f, a, |b, dxb, dzb, r2, fk| {
                 let zb = p.z[b];
                 if zb >= za {
-                    continue;
+                    return;
                 }
                 // planes with zb < z_k <= za
                 let k_lo = (((zb - z0) / dz).floor() + 1.0).max(0.0) as usize;
                 let k_hi = ((za - z0) / dz).floor();
                 if k_hi < 0.0 {
-                    continue;
+                    return;
                 }
                 let k_hi = (k_hi as usize).min(nz - 1);
                 if k_lo > k_hi {
-                    continue;
+                    return;
                 }
-                let lm = if self.prm.kgc {
-                    Some(&f.lmat[..])
-                } else {
-                    None
-                };
-                let pf = forces::pair_force(
-                    &self.prm, p, &f.view, &f.stress, lm, a, b, nl.dx[j], nl.dz[j], nl.f[j],
-                );
+                let pf = forces::pair_force(&self.prm, f, a, b, dxb, dzb, r2, fk);
                 let c = -ma * il;
                 let t = if turbulent { pf.turbulent[0] } else { 0.0 };
                 for s in &mut planes.sums[k_lo..=k_hi] {
@@ -461,7 +519,7 @@ impl Solver {
                     s[1] += c * pf.laminar[0];
                     s[2] += c * t;
                 }
-            }
+            });
         }
         planes.samples += 1;
     }

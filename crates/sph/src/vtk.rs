@@ -34,7 +34,7 @@ pub fn polydata(p: &Particles, f: &Fields, t: f64) -> String {
     };
     scalar(&mut s, "density", &|a| format!("{:.9e}", p.rho[a]));
     scalar(&mut s, "pressure", &|a| {
-        format!("{:.7e}", f.view.get(a).map_or(0.0, |v| v.p))
+        format!("{:.7e}", f.p.get(a).copied().unwrap_or(0.0))
     });
     scalar(&mut s, "kind", &|a| {
         if p.kind[a] == Kind::Fluid { "0" } else { "1" }.into()
