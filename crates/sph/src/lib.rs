@@ -103,6 +103,11 @@ pub struct RunOptions {
     pub vtk_dir: Option<PathBuf>,
     /// Worker threads (`None` = rayon's global pool).
     pub threads: Option<usize>,
+    /// When set, the run reads this about five times per wall second and
+    /// resizes its pool to that many workers (at least 1): a harness hands
+    /// the cores of finished runs to the ones still going. Results do not
+    /// depend on the thread count.
+    pub thread_budget: Option<Arc<std::sync::atomic::AtomicUsize>>,
     /// Blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-); 0 = 0.05.
     pub density_limit: f64,
     /// Drift-window length (s); 0 = a quarter of the averaging interval.
@@ -340,6 +345,7 @@ pub fn run(
         }
     };
     lp.solver.pool = pool;
+    let mut pool_threads = opts.threads.unwrap_or(0);
     let n_total = lp.solver.parts.len();
     let n_fluid = lp.solver.n_fluid();
     let start = Instant::now();
@@ -425,6 +431,13 @@ pub fn run(
         }
         if last_report.elapsed().as_secs_f64() > 0.2 {
             last_report = Instant::now();
+            if let Some(budget) = &opts.thread_budget {
+                let want = budget.load(Ordering::Relaxed).max(1);
+                if want != pool_threads {
+                    lp.solver.set_threads(want);
+                    pool_threads = want;
+                }
+            }
             let wall = start.elapsed().as_secs_f64();
             progress(&Progress {
                 t,

@@ -276,21 +276,52 @@ pub fn run_plans(
     let next = std::sync::atomic::AtomicUsize::new(0);
     let slots: Vec<std::sync::Mutex<Option<Result<RunResult, HarnessError>>>> =
         plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    // each run's thread budget; a worker that finds the queue empty hands
+    // its threads to the run that started last (the one with the most work
+    // left), so no core idles while a run is left (results do not depend
+    // on the thread count)
+    let budgets: Vec<std::sync::Arc<std::sync::atomic::AtomicUsize>> = plans
+        .iter()
+        .map(|_| std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(per_run)))
+        .collect();
+    let running = std::sync::Mutex::new(Vec::<usize>::new());
     let shared = std::sync::Mutex::new(progress);
     std::thread::scope(|scope| {
         for _ in 0..workers {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                let Some(&i) = order.get(k) else { break };
-                let plan = RunPlan {
-                    threads: Some(per_run),
-                    ..plans[i].clone()
-                };
-                let r = cross_check(&plan, reference, &mut |l, p| {
-                    let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
-                    f(l, p)
-                });
-                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            scope.spawn(|| {
+                let mut mine = per_run;
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&i) = order.get(k) else {
+                        let run = running.lock().unwrap_or_else(|e| e.into_inner());
+                        if let Some(&j) = run.last() {
+                            budgets[j].fetch_add(mine, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        break;
+                    };
+                    budgets[i].store(mine, std::sync::atomic::Ordering::Relaxed);
+                    running.lock().unwrap_or_else(|e| e.into_inner()).push(i);
+                    let plan = RunPlan {
+                        threads: Some(mine),
+                        ..plans[i].clone()
+                    };
+                    let r = run_one(
+                        &plan,
+                        reference,
+                        &mut |l, p| {
+                            let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
+                            f(l, p)
+                        },
+                        Some(budgets[i].clone()),
+                    );
+                    running
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .retain(|&j| j != i);
+                    // threads handed to this run come back to its worker
+                    mine = budgets[i].load(std::sync::atomic::Ordering::Relaxed).max(1);
+                    *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                }
             });
         }
     });
@@ -311,6 +342,17 @@ pub fn cross_check(
     reference: &Reference,
     progress: &mut Progress,
 ) -> Result<RunResult, HarnessError> {
+    run_one(plan, reference, progress, None)
+}
+
+/// [`cross_check`] with a thread budget the run follows (see
+/// [`sph::RunOptions::thread_budget`]).
+fn run_one(
+    plan: &RunPlan,
+    reference: &Reference,
+    progress: &mut Progress,
+    thread_budget: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
+) -> Result<RunResult, HarnessError> {
     plan.case.check_sph()?;
     let mut case = plan.case.clone();
     case.sph.average_from = plan.average_from;
@@ -326,6 +368,7 @@ pub fn cross_check(
         init_profile: Some(table),
         t_end: plan.t_end,
         threads: plan.threads,
+        thread_budget,
         ..Default::default()
     };
     let label = plan.label.clone();
