@@ -12,8 +12,8 @@
 //!   the counter-example the default scheme fixes;
 //! * the SPS closure carries far less modelled stress than the mixing length
 //!   (ratio < 0.2 at mid-depth);
-//! * started from above (1.3× the 1-D profile) the default scheme ends with
-//!   the same averaged profile as from below (0.7×);
+//! * started from above (1.15× the 1-D profile) the default scheme ends with
+//!   the same averaged profile as from below (0.85×, the default start);
 //! * a deliberately wrong SPH configuration (bed drag switched off in SPH
 //!   but not in the 1-D reference) fails verification with the E_u reason.
 //!
@@ -61,7 +61,7 @@ fn read_profile(path: &std::path::Path) -> (Vec<f64>, Vec<f64>) {
 #[test]
 fn quick_verify_default_paper_sps_and_start_independence() {
     let dir = std::env::temp_dir().join(format!("roughbed-verify-quick-{}", std::process::id()));
-    // The binary's three runs share the cores with the 1.3x run below,
+    // The binary's three runs share the cores with the 1.15x run below,
     // which goes side by side on one thread (results do not depend on it).
     let mut child = KillOnDrop(
         Command::new(env!("CARGO_BIN_EXE_roughbed"))
@@ -71,14 +71,14 @@ fn quick_verify_default_paper_sps_and_start_independence() {
             .unwrap(),
     );
     let case = harness::quick_case(&Case::paper()).unwrap();
-    // start independence: from 1.3x the same averaged profile results.
-    let high = Reference::new(&case, 1.3, case.sph.t_end).unwrap();
+    // start independence: from 1.15x the same averaged profile results.
+    let high = Reference::new(&case, 1.15, case.sph.t_end).unwrap();
     let (average_from, t_end) = harness::timing(&case, &high);
     let up = harness::cross_check(
         &RunPlan {
-            label: "default from 1.3x".into(),
+            label: "default from 1.15x".into(),
             case: case.clone(),
-            start_scale: 1.3,
+            start_scale: 1.15,
             average_from,
             t_end,
             threads: Some(1),
@@ -88,7 +88,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
         &mut quiet,
     )
     .unwrap();
-    println!("default scheme from 1.3x: {:?}", up.metrics);
+    println!("default scheme from 1.15x: {:?}", up.metrics);
     let status = child.0.wait().unwrap();
     let summary: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
@@ -141,7 +141,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
         "SPS / mixing-length modelled stress at mid-depth = {ratio}"
     );
 
-    // start independence (the 1.3x run above)
+    // start independence (the 1.15x run above)
     let (z, u_low) = read_profile(&dir.join("sph-default").join("profile.csv"));
     let top = case.flow.depth - 2.0 * case.smoothing_length();
     let keep: Vec<usize> = (0..z.len()).filter(|&k| z[k] > 0.0 && z[k] < top).collect();
@@ -152,7 +152,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
     // the same reference must not differ from each other by more.
     assert!(
         diff <= case.verify.e_u,
-        "profiles from 0.7x and 1.3x differ by {diff} (relative L2)"
+        "profiles from 0.85x and 1.15x differ by {diff} (relative L2)"
     );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -16,7 +16,10 @@ use super::{out_dir, CaseArgs, InputError, ToleranceFailed, Verbosity};
   roughbed converge --spacings 0.004,0.002 --schemes default,paper
   roughbed converge --schemes default,paper,wendland-only=sph.shifting=0
 
-A scheme is `default`, `paper`, or NAME=KEY=VALUE[;KEY=VALUE...] (case overrides).
+A scheme is `default`, `paper` (the paper's plain form, default c0 and integrator),
+`paper-c16` (the plain form with the paper's c0 = 16 m/s and the predictor-corrector),
+`default-c16` (the default scheme with c0 = 16 m/s and the predictor-corrector), or
+NAME=KEY=VALUE[;KEY=VALUE...] (case overrides); see docs/validation.md.
 Exit status 4 when the errors of the default scheme do not decrease under refinement
 (other schemes are reported, not gated).")]
 pub struct Args {
@@ -44,10 +47,12 @@ fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
     match s {
         "default" => Ok(Scheme::default_scheme()),
         "paper" => Ok(Scheme::paper()),
+        "paper-c16" => Ok(Scheme::paper_c16()),
+        "default-c16" => Ok(Scheme::default_c16()),
         _ => {
             let Some((name, sets)) = s.split_once('=') else {
                 return Err(InputError(format!(
-                    "--schemes: `{s}` is not `default`, `paper` or NAME=KEY=VALUE[;KEY=VALUE]"
+                    "--schemes: `{s}` is not `default`, `paper`, `paper-c16`, `default-c16` or NAME=KEY=VALUE[;KEY=VALUE]"
                 ))
                 .into());
             };

@@ -87,6 +87,20 @@ pub const PAPER_SCHEME: &[&str] = &[
     "sph.kernel_correction=off",
 ];
 
+/// Overrides that select the paper's numerics in full: its plain SPH
+/// formulation ([`PAPER_SCHEME`]) with its speed of sound c0 = 16 m/s and
+/// Monaghan's predictor–corrector, the scheme roughbed ran before the
+/// weakly compressible criterion set c0 (docs/validation.md §6).
+pub const PAPER_C16_SCHEME: &[&str] = &[
+    "sph.kernel=cubic",
+    "sph.smoothing_ratio=1.3",
+    "sph.pressure_gradient=paper",
+    "sph.shifting=0",
+    "sph.kernel_correction=off",
+    "sph.sound_speed=16",
+    "sph.integrator=predictor-corrector",
+];
+
 /// Particle spacing of `--quick` runs (m).
 pub const QUICK_SPACING: f64 = 0.004;
 
@@ -996,6 +1010,25 @@ impl Scheme {
         Scheme {
             label: "paper".into(),
             overrides: PAPER_SCHEME.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+    /// The paper's plain scheme with its c0 = 16 m/s and the
+    /// predictor–corrector ([`PAPER_C16_SCHEME`]).
+    pub fn paper_c16() -> Scheme {
+        Scheme {
+            label: "paper-c16".into(),
+            overrides: PAPER_C16_SCHEME.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+    /// The default scheme with the paper's c0 = 16 m/s and the
+    /// predictor–corrector (the default scheme before docs/validation.md §6).
+    pub fn default_c16() -> Scheme {
+        Scheme {
+            label: "default-c16".into(),
+            overrides: vec![
+                "sph.sound_speed=16".into(),
+                "sph.integrator=predictor-corrector".into(),
+            ],
         }
     }
 }
