@@ -1,7 +1,7 @@
 //! One SPH step of the paper case's scheme (`sph::Solver::step`: cell sort
 //! and permute, wall pass, pass A, density update, wall pass, pass B,
 //! symplectic update, next time step) at d_p = 2 mm (L = 0.2 m, ≈ 2900 fluid
-//! + wall particles) and on a 4× longer domain, laminar vs mixing length,
+//! and 400 wall particles) and on a 4× longer domain, laminar vs mixing length,
 //! 1 vs 2 threads, for the default kernel (Wendland h = 2 d_p with the
 //! kernel-gradient correction) and the paper's cubic h = 1.3 d_p; plus the
 //! predictor–corrector step for comparison. Throughput is reported in
