@@ -100,9 +100,12 @@ fn positive(name: &'static str, v: f64, unit: &str) -> Result<(), ColumnError> {
     }
 }
 
+/// Highest free-surface level (m) the case format admits (`flow.depth`).
+pub const MAX_DEPTH: f64 = 1e3;
+
 /// Lowest admissible free-surface level (m): above the bed, the drag-zone
 /// top and the mixing-length zero reference.
-fn min_depth(case: &Case) -> f64 {
+pub(crate) fn min_depth(case: &Case) -> f64 {
     let floor = (case.bed.level + case.bed.roughness_height)
         .max(case.turbulence.zero_reference)
         .max(case.bed.level);
@@ -120,7 +123,7 @@ pub fn normal_depth(case: &Case, q: f64) -> Result<(f64, Steady), ColumnError> {
         Ok((solve_steady(&c)?.summary.q / q).ln())
     };
     let h_min = min_depth(case);
-    let h_max = 1e3;
+    let h_max = MAX_DEPTH;
     let mut hi = case.flow.depth.max(h_min * 1.0001 + 1e-9);
     let mut f_hi = eval(hi)?;
     let (lo, f_lo);

@@ -12,7 +12,11 @@
 //! * [`spinup`]: implicit θ-scheme from rest or a scaled steady profile →
 //!   [`Spinup`] (q(t) history, time to steady, profiles at recorded times);
 //! * [`normal_depth`], [`slope_for`]: inverse design problems (Brent's
-//!   bracketing root finder).
+//!   bracketing root finder);
+//! * [`rating_curve`], [`rating_for_discharges`]: stage–discharge curves,
+//!   one independent steady solve per point, in parallel ([`rating`]);
+//! * [`calibrate_point`], [`calibrate_gauged`]: one bed or turbulence key
+//!   fitted to measured (H, q) ([`calibrate`]).
 //!
 //! Modules: [`grid`] (stretched cell-centred grid), [`system`] (residual,
 //! analytic Jacobian, faer sparse LDLᵀ), [`newton`] (damped Newton),
@@ -26,18 +30,22 @@
 //! assert_eq!(s.velocity_at(case.bed.level), 0.0);
 //! ```
 
+pub mod calibrate;
 pub mod error;
 pub mod grid;
 pub mod inverse;
 pub mod newton;
+pub mod rating;
 pub mod steady;
 pub mod system;
 pub mod unsteady;
 
+pub use calibrate::{calibrate_gauged, calibrate_point, Calibration, FitPoint, Gauging, Key};
 pub use error::ColumnError;
 pub use grid::Grid;
 pub use inverse::{normal_depth, slope_for};
 pub use newton::NewtonReport;
+pub use rating::{rating_curve, rating_for_discharges, PointError, RatingPoint, Spacing};
 pub use steady::{solve_steady, solve_steady_on, LogLaw, Profile, Steady, Summary};
 pub use system::System;
 pub use unsteady::{spinup, HistoryPoint, Spinup, SpinupOptions, Start};
