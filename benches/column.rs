@@ -2,7 +2,10 @@
 //! * `column/steady_uniform/{200,2000,20000}`: the paper case on N uniform
 //!   cells, the whole Newton solve from the solver's own start;
 //! * `column/design_default`: the paper case on its default grid;
-//! * `column/spinup`: unsteady spin-up from rest to steady (1 % in q).
+//! * `column/spinup`: unsteady spin-up from rest to steady (1 % in q);
+//! * `column/rating_1000`: a 1000-point rating curve of the paper case,
+//!   H = 0.02..0.2 m (`roughbed rating --depths 0.02..0.2 --count 1000`),
+//!   points solved in parallel on rayon's global pool.
 //!
 //! `cargo bench --bench column`; results in docs/performance.md.
 
@@ -47,5 +50,16 @@ fn spinup(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, steady_uniform, design_default, spinup);
+fn rating_1000(c: &mut Criterion) {
+    let case = Case::paper();
+    let depths = column::rating::depth_points(0.02, 0.2, column::Spacing::Count(1000)).unwrap();
+    let mut g = c.benchmark_group("column");
+    g.sample_size(20);
+    g.bench_function("rating_1000", |b| {
+        b.iter(|| column::rating_curve(black_box(&case), black_box(&depths)).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, steady_uniform, design_default, spinup, rating_1000);
 criterion_main!(benches);

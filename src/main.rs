@@ -28,6 +28,10 @@ struct Cli {
 enum Command {
     /// 1-D steady solve and design summary (discharge, U, f, Manning n, ...).
     Column(commands::column::Args),
+    /// Rating curve: q (and U, f, n, ...) at many depths, or normal depths for many q.
+    Rating(commands::rating::Args),
+    /// Fit one bed/turbulence key to a gauged (q, H) or to a CSV of gaugings.
+    Calibrate(commands::calibrate::Args),
     /// 1-D unsteady spin-up from rest (or a scaled profile) to steady state.
     Spinup(commands::spinup::Args),
     /// 2-D SPH run with averaging, checkpoints and VTK snapshots.
@@ -56,6 +60,8 @@ fn main() {
     let verbosity = commands::Verbosity::from_flags(cli.quiet, cli.verbose);
     let result = match cli.command {
         Command::Column(a) => commands::column::run(a, verbosity),
+        Command::Rating(a) => commands::rating::run(a, verbosity),
+        Command::Calibrate(a) => commands::calibrate::run(a, verbosity),
         Command::Spinup(a) => commands::spinup::run(a, verbosity),
         Command::Sph(a) => commands::sph::run(a, verbosity),
         Command::Verify(a) => commands::verify::run(a, verbosity),

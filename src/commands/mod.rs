@@ -1,9 +1,11 @@
 //! One module per subcommand; shared argument handling in this file.
 
+pub mod calibrate;
 pub mod cases;
 pub mod column;
 pub mod converge;
 pub mod progress;
+pub mod rating;
 pub mod sph;
 pub mod spinup;
 pub mod sweep;

@@ -1,0 +1,353 @@
+//! `roughbed rating` and `roughbed calibrate` through the real binary:
+//! values against `roughbed column` (an independent invocation of the same
+//! solver), file headers, exit codes and one-line errors naming the flag,
+//! the value and the allowed range.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn roughbed(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_roughbed"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run roughbed")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = roughbed(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    serde_json::from_slice(&o.stdout).expect("valid JSON")
+}
+
+/// Bad input: exit 2, no panic, every needle in the message.
+fn rejects(args: &[&str], needles: &[&str]) {
+    let o = roughbed(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: missing `{n}` in: {err}");
+    }
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("roughbed-tools-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+/// Each rating point equals `roughbed column --depth H` (same solver, other
+/// process: the values must be identical, the JSON round trip is exact);
+/// the CSV has the documented header and one finite row per point.
+#[test]
+fn rating_points_equal_column_and_files_are_written() {
+    let dir = tmp("rating");
+    let d = dir.to_str().unwrap();
+    let v = json(&[
+        "rating",
+        "--depths",
+        "0.02..0.2",
+        "--count",
+        "4",
+        "--out",
+        d,
+        "--json",
+    ]);
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 4);
+    for (p, h) in pts.iter().zip(["0.02", "0.08", "0.14", "0.2"]) {
+        assert!((num(&p["depth"]) - h.parse::<f64>().unwrap()).abs() < 1e-15);
+        let c = json(&[
+            "column",
+            "--json",
+            "--depth",
+            &format!("{}", num(&p["depth"])),
+        ]);
+        for k in [
+            "q",
+            "U",
+            "u_star",
+            "froude",
+            "f",
+            "chezy",
+            "manning",
+            "u_surface",
+        ] {
+            assert_eq!(p[k], c[k], "H = {h}, key {k}");
+        }
+    }
+    let csv = std::fs::read_to_string(dir.join("rating.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("depth,q,U,u_star,froude,f,chezy,manning,u_surface")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 4);
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == 9 && r.iter().all(|x| x.is_finite())));
+    let svg = std::fs::read_to_string(dir.join("rating.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("Rating curve"),
+        "{}",
+        &svg[..80]
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// --step and a list give the same depths as the equivalent --count; the
+/// discharge mode returns the depths whose q was asked for (normal depth to
+/// 1e-12 of the bracket, 1e-8 m allowed).
+#[test]
+fn step_list_and_discharge_modes_agree() {
+    let dir = tmp("modes");
+    let d = dir.to_str().unwrap();
+    let a = json(&[
+        "rating",
+        "--depths",
+        "0.03..0.09",
+        "--step",
+        "0.02",
+        "--out",
+        d,
+        "--json",
+    ]);
+    let b = json(&[
+        "rating",
+        "--depths",
+        "0.03,0.05,0.07,0.09",
+        "--out",
+        d,
+        "--json",
+    ]);
+    assert_eq!(a["points"].as_array().unwrap().len(), 4);
+    for (p, r) in a["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["points"].as_array().unwrap())
+    {
+        assert!((num(&p["depth"]) - num(&r["depth"])).abs() < 1e-15);
+        assert!((num(&p["q"]) / num(&r["q"]) - 1.0).abs() < 1e-12);
+    }
+    let qs: Vec<String> = b["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| format!("{:.15e}", num(&p["q"])))
+        .collect();
+    let c = json(&["rating", "--discharge", &qs.join(","), "--out", d, "--json"]);
+    assert_eq!(c["given"], "discharges");
+    for (p, h) in c["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([0.03, 0.05, 0.07, 0.09])
+    {
+        assert!((num(&p["depth"]) - h).abs() < 1e-8, "{p}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn rating_rejects_bad_input() {
+    // clap's usage error (several lines), still exit 2
+    let o = roughbed(&["rating"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--depths"), "{}", stderr(&o));
+    rejects(
+        &["rating", "--depths", "0.02..0.2", "--step", "0"],
+        &["--step", "must be > 0"],
+    );
+    rejects(
+        &["rating", "--depths", "0.2..0.02"],
+        &["depth range end", "0.02"],
+    );
+    rejects(
+        &["rating", "--depths", "0.001,0.05"],
+        &["--depths", "depth 0.001 m (point 1 of 2)", "drag-zone top"],
+    );
+    rejects(
+        &["rating", "--depths", "0.02,abc"],
+        &["`abc` is not a number"],
+    );
+    rejects(
+        &["rating", "--discharge", "0.01,-1"],
+        &["--discharge", "> 0"],
+    );
+    rejects(
+        &["rating", "--depths", "0.02..0.2", "--count", "1"],
+        &["--count", "2 <= count"],
+    );
+}
+
+/// Calibrating C_d to the discharge `roughbed column` gives at C_d = 0.8
+/// recovers 0.8 (root to 1e-12 of the range; q converged to ~1e-10, so
+/// 1e-6 relative is safe and still fails for a wrong root); the written
+/// calibrated case reproduces the gauged q through `roughbed column`.
+#[test]
+fn calibrate_recovers_a_known_drag_coefficient() {
+    let dir = tmp("cal");
+    let d = dir.to_str().unwrap();
+    let truth = json(&[
+        "column",
+        "--json",
+        "--depth",
+        "0.07",
+        "--set",
+        "bed.drag_coefficient=0.8",
+    ]);
+    let q = format!("{:.15e}", num(&truth["q"]));
+    let v = json(&[
+        "calibrate",
+        "--key",
+        "bed.drag_coefficient",
+        "--discharge",
+        &q,
+        "--depth",
+        "0.07",
+        "--out",
+        d,
+        "--json",
+    ]);
+    assert_eq!(v["key"], "bed.drag_coefficient");
+    assert!((num(&v["value"]) / 0.8 - 1.0).abs() < 1e-6, "{v}");
+    let cal = dir.join("calibrated.toml");
+    let again = json(&["column", cal.to_str().unwrap(), "--json"]);
+    assert!((num(&again["q"]) / num(&truth["q"]) - 1.0).abs() < 1e-8);
+    assert_eq!(num(&again["depth"]), 0.07);
+    let csv = std::fs::read_to_string(dir.join("calibration.csv")).unwrap();
+    assert!(csv.starts_with("depth,q_measured,q_model,residual,relative\n"));
+    assert!(dir.join("calibration.svg").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A gauged CSV made of `roughbed column` discharges at z_m = −2 mm is fitted
+/// back to −2 mm (least squares located to ~1e-8 of the range; 1e-6 m is
+/// 0.02 % of the 5.7 mm range), and each residual is the model q minus the
+/// gauged q.
+#[test]
+fn calibrate_gauged_csv_fits_the_zero_reference() {
+    let dir = tmp("gauged");
+    let mut text = String::from("# synthetic gaugings, z_m = -0.002\ndepth,discharge\n");
+    for h in ["0.03", "0.05", "0.08"] {
+        let c = json(&[
+            "column",
+            "--json",
+            "--depth",
+            h,
+            "--set",
+            "turbulence.zero_reference=-0.002",
+        ]);
+        text.push_str(&format!("{h},{:.15e}\n", num(&c["q"])));
+    }
+    let file = dir.join("g.csv");
+    std::fs::write(&file, text).unwrap();
+    let v = json(&[
+        "calibrate",
+        "--key",
+        "turbulence.zero_reference",
+        "--gauged",
+        file.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!((num(&v["value"]) + 0.002).abs() < 1e-6, "{v}");
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 3);
+    for p in pts {
+        let r = num(&p["q_model"]) - num(&p["q_measured"]);
+        // serde_json's float parsing may be off by an ulp of q
+        assert!(
+            (num(&p["residual"]) - r).abs() < 1e-15 * num(&p["q_measured"]),
+            "{p}"
+        );
+        assert!(num(&p["relative"]).abs() < 1e-7, "{p}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn calibrate_rejects_bad_input_and_unreachable_data() {
+    rejects(
+        &[
+            "calibrate",
+            "--key",
+            "flow.depth",
+            "--discharge",
+            "0.02",
+            "--depth",
+            "0.05",
+        ],
+        &[
+            "--key flow.depth",
+            "bed.drag_coefficient",
+            "turbulence.zero_reference",
+        ],
+    );
+    rejects(
+        &[
+            "calibrate",
+            "--key",
+            "bed.drag_coefficient",
+            "--discharge",
+            "5",
+            "--depth",
+            "0.05",
+        ],
+        &[
+            "no value of bed.drag_coefficient in [0.000000e0, 1.000000e2]",
+            "nearest achievable q is",
+        ],
+    );
+    rejects(
+        &[
+            "calibrate",
+            "--key",
+            "bed.drag_coefficient",
+            "--discharge",
+            "0.02",
+            "--depth",
+            "-1",
+        ],
+        &["`depth` = -1", "allowed"],
+    );
+    rejects(
+        &[
+            "calibrate",
+            "--key",
+            "bed.drag_coefficient",
+            "--gauged",
+            "/nonexistent/g.csv",
+        ],
+        &["cannot read gaugings file /nonexistent/g.csv"],
+    );
+    let dir = tmp("badcsv");
+    let f = dir.join("bad.csv");
+    std::fs::write(&f, "depth,discharge\n0.05,0.02\n0.06,oops\n").unwrap();
+    rejects(
+        &[
+            "calibrate",
+            "--key",
+            "bed.drag_coefficient",
+            "--gauged",
+            f.to_str().unwrap(),
+        ],
+        &["bad.csv:3", "expected a number"],
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
