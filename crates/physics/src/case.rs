@@ -34,6 +34,10 @@ pub const PAPER_CASE_TOML: &str = include_str!("../../../cases/kazemi2017.toml")
 pub const BUNDLED_CASES: &[(&str, &str)] = &[
     ("kazemi2017", PAPER_CASE_TOML),
     ("laminar", include_str!("../../../cases/laminar.toml")),
+    (
+        "gravel-reach",
+        include_str!("../../../cases/gravel-reach.toml"),
+    ),
 ];
 
 /// Error in a case definition. The message names location, key, value and
@@ -286,11 +290,83 @@ impl PartialEq for KeyOrigins {
 }
 
 impl KeyOrigins {
+    /// Whether `key` was derived from `bed.grain_diameter`
+    /// ([`derive_bed_from_grain`]) rather than given.
+    pub fn is_derived(&self, key: &str) -> bool {
+        self.0.get(key).is_some_and(|o| o.starts_with(DERIVED))
+    }
+
     /// Origin of `key`, or "default (paper case)" for a key the case file did
     /// not set.
     pub fn of(&self, key: &str) -> String {
         origin_of(&self.0, key)
     }
+}
+
+/// Origin prefix of a key derived from the grain size.
+const DERIVED: &str = "derived from bed.grain_diameter";
+
+/// The keys [`derive_bed_from_grain`] can fill in.
+pub const GRAIN_DERIVED_KEYS: [&str; 3] = [
+    "bed.roughness_height",
+    "bed.level",
+    "turbulence.zero_reference",
+];
+
+/// Bed geometry from the grain size (docs/physics.md §3.1): when the case
+/// file or a `--set` gives `bed.grain_diameter` = d_s but not some of the
+/// keys below, those take the packed-sphere geometry of the paper case
+/// (Table 2 and Fig 3 of Kazemi et al., d_s = 24 mm), scaled with d_s:
+///
+/// * `bed.roughness_height` R_k = d_s/2 (paper §2: the interfacial sub-layer
+///   is half a grain);
+/// * `bed.level` z_b = −d_s/3 (bed d_s/2 below the crests, datum z = 0 d_s/6
+///   below the crests: paper z_b = −8 mm with the datum 4 mm below the crests);
+/// * `turbulence.zero_reference` z_m = z_b + 0.1875 d_s (paper: 4.5 mm above
+///   the bed level for 24 mm spheres), from the resolved z_b.
+///
+/// Explicit keys win. A non-numeric or non-positive d_s derives nothing (the
+/// validation then names it).
+fn derive_bed_from_grain(merged: &mut Table, origins: &mut Origins) {
+    if !origins.contains_key("bed.grain_diameter") {
+        return;
+    }
+    let ds = match merged["bed"].get("grain_diameter") {
+        Some(Value::Float(f)) => *f,
+        Some(Value::Integer(i)) => *i as f64,
+        _ => return,
+    };
+    if !(ds.is_finite() && ds > 0.0) {
+        return;
+    }
+    let origin = format!(
+        "{DERIVED} = {ds} m (packed-sphere geometry of the paper case, docs/physics.md §3.1)"
+    );
+    fn set(merged: &mut Table, origins: &mut Origins, full: &str, v: f64, origin: &str) {
+        if origins.contains_key(full) {
+            return;
+        }
+        let (section, key) = full.split_once('.').expect("section.key");
+        merged[section]
+            .as_table_mut()
+            .expect("sections are tables (checked on merge)")
+            .insert(key.into(), Value::Float(tidy(v)));
+        origins.insert(full.into(), origin.into());
+    }
+    set(merged, origins, "bed.roughness_height", 0.5 * ds, &origin);
+    set(merged, origins, "bed.level", -ds / 3.0, &origin);
+    let zb = match merged["bed"].get("level") {
+        Some(Value::Float(f)) => *f,
+        Some(Value::Integer(i)) => *i as f64,
+        _ => return,
+    };
+    set(
+        merged,
+        origins,
+        "turbulence.zero_reference",
+        zb + 0.1875 * ds,
+        &origin,
+    );
 }
 
 /// `x` rounded to 9 significant digits, so that messages print 0.2009, not
@@ -342,6 +418,7 @@ impl Case {
         for o in overrides {
             apply_override(&base, &mut merged, o, &mut origins)?;
         }
+        derive_bed_from_grain(&mut merged, &mut origins);
         Case::from_table(&merged, &origins)
     }
 
@@ -1100,6 +1177,63 @@ mod tests {
                 .wall_layers(),
             5
         );
+    }
+
+    /// Only d_s = 24 mm given: the derived geometry is the paper's Table 2
+    /// (R_k = 12 mm, z_b = −8 mm, z_m = −3.5 mm), the values read from the
+    /// paper, not from the rule.
+    #[test]
+    fn grain_diameter_alone_gives_the_paper_geometry() {
+        let c = Case::from_toml(
+            "name = \"g\"\n[bed]\ngrain_diameter = 0.024\n",
+            "g.toml",
+            &[],
+        )
+        .unwrap();
+        assert!((c.bed.roughness_height - 0.012).abs() < 1e-12);
+        assert!((c.bed.level + 0.008).abs() < 1e-12);
+        assert!((c.turbulence.zero_reference + 0.0035).abs() < 1e-12);
+        for k in GRAIN_DERIVED_KEYS {
+            assert!(c.origins.is_derived(k), "{k}");
+        }
+        assert!(!c.origins.is_derived("bed.grain_diameter"));
+    }
+
+    /// Explicit keys win, in the file or on the command line; z_m follows
+    /// the explicit bed level; a case without d_s derives nothing.
+    #[test]
+    fn explicit_bed_keys_win_over_the_grain_rule() {
+        let text =
+            "name = \"g\"\n[flow]\ndepth = 1.5\n[bed]\ngrain_diameter = 0.06\nlevel = -0.03\n";
+        let c = Case::from_toml(text, "g.toml", &["bed.roughness_height=0.02"]).unwrap();
+        assert_eq!(c.bed.level, -0.03);
+        assert_eq!(c.bed.roughness_height, 0.02);
+        assert!((c.turbulence.zero_reference - (-0.03 + 0.1875 * 0.06)).abs() < 1e-12);
+        assert!(c.origins.is_derived("turbulence.zero_reference"));
+        assert!(!c.origins.is_derived("bed.level"));
+        let c = Case::from_toml(
+            "name = \"g\"\n",
+            "g.toml",
+            &["bed.grain_diameter=0.06", "flow.depth=1"],
+        )
+        .unwrap();
+        assert!((c.bed.level + 0.02).abs() < 1e-12, "{}", c.bed.level);
+        // derived values survive a round trip and later overrides
+        let again = c.with_overrides(&["flow.slope=0.001"]).unwrap();
+        assert_eq!(again.bed, c.bed);
+        assert!(again.origins.is_derived("bed.level"));
+        let p = Case::from_toml("name = \"g\"\n[flow]\ndepth = 0.1\n", "g.toml", &[]).unwrap();
+        assert_eq!(p.bed, Case::paper().bed);
+    }
+
+    /// A derived value that breaks a rule is reported with its origin.
+    #[test]
+    fn derived_geometry_errors_name_the_rule() {
+        let m = Case::from_toml("name = \"g\"\n[bed]\ngrain_diameter = 0.6\n", "g.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(m.contains("derived from bed.grain_diameter = 0.6 m"), "{m}");
+        assert!(m.contains("bed.roughness_height"), "{m}");
     }
 
     #[test]
