@@ -351,3 +351,35 @@ fn calibrate_rejects_bad_input_and_unreachable_data() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The bundled gravel reach takes its bed from the grain size: the column
+/// JSON lists the derived keys with the values of the rule of
+/// docs/physics.md §3.1 (R_k = d_s/2, z_b = −d_s/3, z_m = z_b + 0.1875 d_s
+/// for d_s = 0.06 m, computed here), and an explicit key is not listed.
+#[test]
+fn grain_size_derivation_is_shown() {
+    let v = json(&["column", "gravel-reach", "--json"]);
+    let d = &v["derived"];
+    assert!(
+        (num(&d["bed.roughness_height"]) - 0.03).abs() < 1e-12,
+        "{d}"
+    );
+    assert!((num(&d["bed.level"]) + 0.02).abs() < 1e-12, "{d}");
+    assert!((num(&d["turbulence.zero_reference"]) - (-0.02 + 0.1875 * 0.06)).abs() < 1e-12);
+    assert!(
+        num(&v["q"]) > 1.0 && num(&v["q"]) < 10.0,
+        "field scale: {}",
+        v["q"]
+    );
+    let v = json(&[
+        "column",
+        "gravel-reach",
+        "--json",
+        "--set",
+        "bed.level=-0.03",
+    ]);
+    assert!(v["derived"].get("bed.level").is_none(), "{}", v["derived"]);
+    assert!((num(&v["derived"]["turbulence.zero_reference"]) - (-0.03 + 0.01125)).abs() < 1e-12);
+    // the paper case gives every bed key: nothing derived
+    assert!(json(&["column", "--json"]).get("derived").is_none());
+}

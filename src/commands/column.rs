@@ -52,6 +52,25 @@ struct Output<'a> {
     /// Which quantity was solved for: "profile", "depth" or "slope".
     solved_for: &'static str,
     case: &'a str,
+    /// Bed keys derived from bed.grain_diameter (docs/physics.md §3.1), if any.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    derived: std::collections::BTreeMap<&'static str, f64>,
+}
+
+/// The keys of `case` derived from `bed.grain_diameter`, with their values.
+pub(crate) fn derived_keys(case: &Case) -> std::collections::BTreeMap<&'static str, f64> {
+    physics::GRAIN_DERIVED_KEYS
+        .into_iter()
+        .filter(|k| case.origins.is_derived(k))
+        .map(|k| {
+            let v = match k {
+                "bed.roughness_height" => case.bed.roughness_height,
+                "bed.level" => case.bed.level,
+                _ => case.turbulence.zero_reference,
+            };
+            (k, v)
+        })
+        .collect()
 }
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
@@ -112,6 +131,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             summary: &steady.summary,
             solved_for,
             case: &case.name,
+            derived: derived_keys(&case),
         };
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else if v != Verbosity::Quiet {
@@ -164,6 +184,15 @@ pub fn table(case: &Case, s: &Steady, solved_for: &str, v: Verbosity) -> String 
         m.iterations_coarse,
         m.residual
     ));
+    let derived = derived_keys(case);
+    if !derived.is_empty() {
+        let list: Vec<String> = derived.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        t.push_str(&format!(
+            "  from bed.grain_diameter = {} m (docs/physics.md §3.1): {}\n",
+            case.bed.grain_diameter,
+            list.join(", ")
+        ));
+    }
     let mut row = |name: &str, value: String, unit: &str| {
         t.push_str(&format!("  {name:<38} {value:>14} {unit}\n"));
     };

@@ -17,6 +17,6 @@ pub mod io;
 
 pub use case::{
     Case, CaseError, Init, Integrator, KernelCorrection, KernelKind, PressureGradient,
-    TurbulenceModel, WallKind, BUNDLED_CASES, PAPER_CASE_TOML,
+    TurbulenceModel, WallKind, BUNDLED_CASES, GRAIN_DERIVED_KEYS, PAPER_CASE_TOML,
 };
 pub use closures::{Closure, Drag};
