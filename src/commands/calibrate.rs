@@ -1,7 +1,7 @@
 //! `roughbed calibrate`: the value of one bed or turbulence key that
 //! reproduces a gauged discharge at a gauged depth, or the least-squares
 //! value for a CSV of gaugings (docs/usage.md §1.8, method in
-//! docs/column.md §6).
+//! docs/column.md §5).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

@@ -8,7 +8,7 @@
 //! ([`Key::range`], [`SCAN_POINTS`] values), so the error for data that no
 //! allowed value reproduces can name the range and the nearest achievable
 //! q, then refine (Brent's root finder, golden-section search). The method
-//! and its accuracy are described in docs/column.md §6.
+//! and its accuracy are described in docs/column.md §5.
 
 use physics::Case;
 use serde::Serialize;
