@@ -169,7 +169,8 @@ pub fn depth_points(lo: f64, hi: f64, spacing: Spacing) -> Result<Vec<f64>, Colu
         }
         Spacing::Step(d) => {
             let steps = (hi - lo) / d;
-            if !(d.is_finite() && d > 0.0) || !(steps + 1.0 <= MAX_POINTS as f64) {
+            let fits = steps.is_finite() && steps + 1.0 <= MAX_POINTS as f64;
+            if !(d.is_finite() && d > 0.0 && fits) {
                 return Err(bad(
                     "step",
                     d,
