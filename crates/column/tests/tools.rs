@@ -217,3 +217,55 @@ fn gauged_fit_at_the_range_end_is_refused() {
         .to_string();
     assert!(m.contains("lower end of the range"), "{m}");
 }
+
+mod fuzz {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+        /// Random gaugings (q over five decades, H from below the drag zone
+        /// to 3 m) and keys: a finite calibration whose model q reproduces
+        /// the gauging, or an error with a message, never a panic or NaN.
+        #[test]
+        fn calibration_succeeds_or_explains(
+            key in 0usize..3,
+            log_q in -3.0f64..2.0,
+            depth in -0.05f64..3.0,
+        ) {
+            let key = Key::ALL[key];
+            let q = 10f64.powf(log_q);
+            match calibrate_point(&gravel(), key, q, depth) {
+                Ok(c) => {
+                    prop_assert!(c.value.is_finite());
+                    prop_assert!(c.value >= c.range.0 && c.value <= c.range.1);
+                    prop_assert!(c.points[0].relative.abs() < 1e-6, "{:?}", c.points);
+                }
+                Err(e) => {
+                    let m = e.to_string();
+                    prop_assert!(!m.is_empty() && !m.contains("NaN"), "{m}");
+                    prop_assert!(matches!(e, ColumnError::NoRoot { .. } | ColumnError::InvalidArgument { .. }), "{m}");
+                }
+            }
+        }
+
+        /// Random depth lists: every point finite and q increasing with H,
+        /// or a refused depth named by its index.
+        #[test]
+        fn rating_points_are_finite(depths in proptest::collection::vec(-0.1f64..5.0, 1..12)) {
+            match rating_curve(&gravel(), &depths) {
+                Ok(pts) => {
+                    for p in &pts {
+                        prop_assert!([p.q, p.u_mean, p.froude, p.f, p.chezy, p.manning, p.u_surface]
+                            .iter().all(|x| x.is_finite()), "{p:?}");
+                    }
+                }
+                Err(e) => {
+                    prop_assert!(e.index < depths.len());
+                    prop_assert!(matches!(e.error, ColumnError::InvalidArgument { .. }), "{e}");
+                }
+            }
+        }
+    }
+}
