@@ -383,3 +383,24 @@ fn grain_size_derivation_is_shown() {
     // the paper case gives every bed key: nothing derived
     assert!(json(&["column", "--json"]).get("derived").is_none());
 }
+
+/// `roughbed cases NAME --resolved` prints every key, marks the derived
+/// ones, and its output is itself a valid case giving the same q.
+#[test]
+fn cases_resolved_prints_a_runnable_case() {
+    let o = roughbed(&["cases", "gravel-reach", "--resolved"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        text.contains("# bed.level: derived from bed.grain_diameter = 0.06 m"),
+        "{text}"
+    );
+    assert!(text.contains("level = -0.02"), "{text}");
+    let dir = tmp("resolved");
+    let f = dir.join("resolved.toml");
+    std::fs::write(&f, &text).unwrap();
+    let a = json(&["column", f.to_str().unwrap(), "--json"]);
+    let b = json(&["column", "gravel-reach", "--json"]);
+    assert_eq!(a["q"], b["q"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -11,7 +11,8 @@ const EXAMPLES: &str = "\
 Examples:
   roughbed cases                      list the bundled cases
   roughbed cases laminar > my.toml    write the laminar case to a file to edit
-  roughbed column my.toml             run it";
+  roughbed column my.toml             run it
+  roughbed cases gravel-reach --resolved   every key, with the values derived from the grain size";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]
@@ -19,9 +20,29 @@ pub struct Args {
     /// Print the TOML text of this bundled case.
     #[arg(value_name = "NAME")]
     pub name: Option<String>,
+    /// Print the resolved case (every key, defaults and values derived from
+    /// bed.grain_diameter included) instead of the file; NAME may also be a
+    /// case file.
+    #[arg(long, requires = "name")]
+    pub resolved: bool,
 }
 
 pub fn run(args: Args, _v: Verbosity) -> anyhow::Result<()> {
+    if args.resolved {
+        let name = args.name.as_deref().unwrap_or_default();
+        let case = super::CaseArgs {
+            case: Some(name.into()),
+            set: Vec::new(),
+        }
+        .load()?;
+        for k in physics::GRAIN_DERIVED_KEYS {
+            if case.origins.is_derived(k) {
+                println!("# {k}: {}", case.origins.of(k));
+            }
+        }
+        print!("{}", case.to_toml());
+        return Ok(());
+    }
     match args.name {
         None => {
             println!("bundled cases (files in cases/; the first is the default):");
