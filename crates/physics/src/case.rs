@@ -57,6 +57,13 @@ pub enum CaseError {
         key: String,
         hint: String,
     },
+    /// A case file that sets no key at all (a mistake, not "the paper case").
+    #[error(
+        "{origin}: the case file sets no keys; a case file gives at least the keys that \
+         differ from the paper case (run without a CASE argument for the paper case itself, \
+         or start from `roughbed cases kazemi2017 > my-case.toml`)"
+    )]
+    Empty { origin: String },
     /// A `--set` argument that is not `KEY=VALUE`.
     #[error("--set `{text}`: expected KEY=VALUE, e.g. --set sph.particle_spacing=0.004")]
     BadOverride { text: String },
@@ -395,25 +402,70 @@ impl Case {
             path: path.display().to_string(),
             message: e.to_string(),
         })?;
-        Case::from_toml(&text, &path.display().to_string(), overrides)
+        Case::parse(&text, &path.display().to_string(), overrides, Some(path))
     }
 
     /// Parse a case from TOML text (`origin` names it in messages), with
     /// `--set` overrides applied on top.
     pub fn from_toml(text: &str, origin: &str, overrides: &[&str]) -> Result<Case, CaseError> {
+        Case::parse(text, origin, overrides, None)
+    }
+
+    /// [`Case::from_toml`]; for a user's case file (`file`) an empty file is
+    /// refused and a missing `name` / `description` is derived from the file
+    /// name instead of taking the paper case's (docs/usage.md §1.1).
+    fn parse(
+        text: &str,
+        origin: &str,
+        overrides: &[&str],
+        file: Option<&Path>,
+    ) -> Result<Case, CaseError> {
         let base: Table = PAPER_CASE_TOML
             .parse()
             .expect("the embedded paper case is valid TOML");
-        let user: Table = text
+        let mut user: Table = text
             .parse()
             .map_err(|e: toml::de::Error| CaseError::Syntax {
                 origin: syntax_origin(origin, text, &e),
                 message: e.message().to_string(),
             })?;
+        if let Some(path) = file {
+            if user.is_empty() {
+                return Err(CaseError::Empty {
+                    origin: origin.to_string(),
+                });
+            }
+            let stem = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let name: String = stem
+                .chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            if !user.contains_key("name") && !name.is_empty() {
+                user.insert("name".into(), Value::String(name));
+            }
+            if !user.contains_key("description") {
+                user.insert(
+                    "description".into(),
+                    Value::String(format!(
+                        "case file {origin} (keys not given take the paper-case values)"
+                    )),
+                );
+            }
+        }
         let mut merged = base.clone();
         let mut origins = Origins::new();
+        let lines = KeyLines::of(text);
         merge(&base, &mut merged, &user, "", &mut origins, &|key| {
-            format!("{origin}:{}", line_of(text, key))
+            format!("{origin}:{}", lines.line(key))
         })?;
         for o in overrides {
             apply_override(&base, &mut merged, o, &mut origins)?;
@@ -624,6 +676,39 @@ impl Case {
             smagorinsky: r.num("turbulence.smagorinsky", Open(0.0), Closed(1.0), "-")?,
             ci: r.num("turbulence.ci", Closed(0.0), Closed(1.0), "-")?,
         };
+        // The mixing length vanishes below z_m; with z_m at or above the top
+        // of the drag zone only viscosity carries the stress into the zone and
+        // the flow above slides on a viscous film (U of 5-100 m/s on the
+        // paper and field cases). docs/physics.md §1, docs/usage.md §1.1.
+        let top = bed.level + bed.roughness_height;
+        let zm = turbulence.zero_reference;
+        if turbulence.model == TurbulenceModel::MixingLength
+            && (zm >= top && !(bed.roughness_height == 0.0 && zm == bed.level))
+        {
+            let allowed = if bed.roughness_height > 0.0 {
+                format!(
+                    "allowed bed.level <= z_m < bed.level + bed.roughness_height, i.e. {} <= z_m < {} m \
+                     (the paper case has z_m about 0.3 R_k below the top of the drag zone)",
+                    tidy(bed.level),
+                    tidy(top)
+                )
+            } else {
+                format!(
+                    "with no drag zone (bed.roughness_height = 0) z_m must equal bed.level = {} m",
+                    tidy(bed.level)
+                )
+            };
+            return Err(r.invalid(
+                "turbulence.zero_reference",
+                format!(
+                    "at or above the top of the drag zone z_b + R_k = {} m: the mixing length \
+                     would vanish down to z_m, only viscosity would carry the shear stress into \
+                     the drag zone and the flow would slide on a viscous film (absurd velocities); \
+                     {allowed}",
+                    tidy(top)
+                ),
+            ));
+        }
         let column = ColumnSettings {
             cells: r.int("column.cells", 10, 1_000_000)?,
             stretching: r.num("column.stretching", Closed(0.0), Closed(10.0), "-")?,
@@ -815,6 +900,19 @@ fn merge(
     origins: &mut Origins,
     locate: &dyn Fn(&str) -> String,
 ) -> Result<(), CaseError> {
+    merge_in(base, base, merged, user, prefix, origins, locate)
+}
+
+/// [`merge`] of the section `base` of the case `root`.
+fn merge_in(
+    root: &Table,
+    base: &Table,
+    merged: &mut Table,
+    user: &Table,
+    prefix: &str,
+    origins: &mut Origins,
+    locate: &dyn Fn(&str) -> String,
+) -> Result<(), CaseError> {
     for (k, v) in user {
         let full = if prefix.is_empty() {
             k.clone()
@@ -825,13 +923,13 @@ fn merge(
             return Err(CaseError::UnknownKey {
                 origin: locate(&full),
                 key: full.clone(),
-                hint: suggestion(&full, base, prefix),
+                hint: suggestion(&full, root, prefix),
             });
         };
         match (b, v) {
             (Value::Table(bt), Value::Table(ut)) => {
                 let mt = merged[k].as_table_mut().expect("merged mirrors base");
-                merge(bt, mt, ut, &full, origins, locate)?;
+                merge_in(root, bt, mt, ut, &full, origins, locate)?;
             }
             (Value::Table(_), _) => {
                 return Err(CaseError::Invalid {
@@ -897,35 +995,44 @@ fn apply_override(
     merge(base, merged, &user, "", origins, &|_| origin.clone())
 }
 
-/// "did you mean" hint: the nearest valid key of the same section, or any
-/// section key when the section itself is unknown.
+/// "did you mean" hint over every key of the case, not only the section
+/// of the typo: a key with the same name in another section first
+/// (`flow.grain_diameter` -> `bed.grain_diameter`, `depth` -> `flow.depth`),
+/// else the nearest full key by edit distance.
 fn suggestion(full: &str, base: &Table, prefix: &str) -> String {
-    let mut candidates: Vec<String> = base
-        .keys()
-        .map(|k| {
-            if prefix.is_empty() {
-                k.clone()
-            } else {
-                format!("{prefix}.{k}")
+    let mut all: Vec<String> = Vec::new();
+    for (s, v) in base {
+        match v {
+            Value::Table(t) => {
+                all.push(s.clone());
+                all.extend(t.keys().map(|k| format!("{s}.{k}")));
             }
-        })
-        .collect();
-    if prefix.is_empty() {
-        // top-level typo: also consider section.key names
-        for (s, v) in base {
-            if let Value::Table(t) = v {
-                candidates.extend(t.keys().map(|k| format!("{s}.{k}")));
-            }
+            _ => all.push(s.clone()),
         }
     }
-    let best = candidates
+    let leaf = full.rsplit('.').next().unwrap_or(full);
+    if let Some(c) = all
+        .iter()
+        .find(|c| c.as_str() != full && c.rsplit('.').next() == Some(leaf) && c.contains('.'))
+    {
+        return format!("; did you mean `{c}`?");
+    }
+    let best = all
         .iter()
         .map(|c| (levenshtein(full, c), c))
         .min_by_key(|(d, _)| *d);
     match best {
         Some((d, c)) if d <= (full.len() / 2).max(3) => format!("; did you mean `{c}`?"),
         _ => {
-            let mut keys: Vec<&str> = candidates.iter().map(String::as_str).collect();
+            // list the keys of the section the typo is in (or the sections)
+            let mut keys: Vec<&str> = all
+                .iter()
+                .map(String::as_str)
+                .filter(|c| match prefix {
+                    "" => !c.contains('.'),
+                    p => c.strip_prefix(p).is_some_and(|r| r.starts_with('.')),
+                })
+                .collect();
             keys.truncate(20);
             format!("; valid keys here: {}", keys.join(", "))
         }
@@ -947,31 +1054,45 @@ fn levenshtein(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
-/// 1-based line of `section.key` in a TOML text (0 when not found).
-fn line_of(text: &str, full: &str) -> usize {
-    let (section, key) = match full.rsplit_once('.') {
-        Some((s, k)) => (s, k),
-        None => ("", full),
-    };
-    let mut current = String::new();
-    for (i, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if let Some(rest) = l.strip_prefix('[') {
-            current = rest.trim_end_matches(']').trim().to_string();
-            if current == full {
-                return i + 1;
-            }
-            continue;
-        }
-        if current == section {
-            if let Some((k, _)) = l.split_once('=') {
-                if k.trim() == key {
-                    return i + 1;
-                }
-            }
+/// Where each key of a TOML text is, from the parser's spans: `[section]`
+/// headers, dotted keys (`flow.depth = 0.1`) and inline tables
+/// (`flow = { depth = 0.1 }`) alike.
+struct KeyLines<'a> {
+    text: &'a str,
+    doc: Option<toml_edit::ImDocument<&'a str>>,
+}
+
+impl<'a> KeyLines<'a> {
+    fn of(text: &'a str) -> KeyLines<'a> {
+        KeyLines {
+            text,
+            doc: toml_edit::ImDocument::parse(text).ok(),
         }
     }
-    0
+
+    /// 1-based line of `section.key`, or `?` when the text does not hold it
+    /// (a value derived from the file name).
+    fn line(&self, full: &str) -> String {
+        self.find(full)
+            .map_or_else(|| "?".into(), |l| l.to_string())
+    }
+
+    fn find(&self, full: &str) -> Option<usize> {
+        use toml_edit::TableLike;
+        let doc = self.doc.as_ref()?;
+        let mut table: &dyn TableLike = doc.as_table();
+        let parts: Vec<&str> = full.split('.').collect();
+        let mut span = None;
+        for (i, p) in parts.iter().enumerate() {
+            let (k, item) = table.get_key_value(p)?;
+            span = k.span().or_else(|| item.span());
+            if i + 1 < parts.len() {
+                table = item.as_table_like()?;
+            }
+        }
+        let start = span?.start.min(self.text.len());
+        Some(self.text[..start].matches('\n').count() + 1)
+    }
 }
 
 fn syntax_origin(origin: &str, text: &str, e: &toml::de::Error) -> String {
@@ -1241,5 +1362,77 @@ mod tests {
         let c = Case::from_toml("name = \"deep\"\n[flow]\ndepth = 0.1\n", "d.toml", &[]).unwrap();
         assert_eq!(c.flow.depth, 0.1);
         assert_eq!(c.flow.slope, 0.004);
+    }
+}
+
+#[cfg(test)]
+mod hardening_tests {
+    use super::*;
+
+    fn file_err(text: &str) -> String {
+        Case::from_toml(text, "c.toml", &[])
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn dotted_keys_and_inline_tables_have_lines() {
+        let m = file_err("name = \"x\"\n\nflow.depth = -0.1\n");
+        assert!(m.starts_with("c.toml:3:"), "{m}");
+        let m = file_err("name = \"x\"\nflow = { slope = 0.001, dept = 0.1 }\n");
+        assert!(
+            m.starts_with("c.toml:2:") && m.contains("flow.depth"),
+            "{m}"
+        );
+        let m = file_err("name = \"x\"\n[bed]\nlevel = -0.01\n[flow]\n\n  depth   =  -1\n");
+        assert!(m.starts_with("c.toml:6:"), "{m}");
+    }
+
+    #[test]
+    fn did_you_mean_searches_every_section() {
+        let m = file_err("[flow]\ngrain_diameter = 0.03\n");
+        assert!(m.contains("did you mean `bed.grain_diameter`"), "{m}");
+        let m = file_err("depth = 0.3\n");
+        assert!(m.contains("did you mean `flow.depth`"), "{m}");
+        let m = file_err("[flow]\nslpoe = 0.3\n");
+        assert!(m.contains("did you mean `flow.slope`"), "{m}");
+    }
+
+    #[test]
+    fn zero_reference_at_or_above_drag_zone_top_refused() {
+        let paper = Case::paper();
+        for zm in ["0.006", "0.004"] {
+            let m = paper
+                .with_overrides(&[&format!("turbulence.zero_reference={zm}")])
+                .unwrap_err()
+                .to_string();
+            assert!(
+                m.contains("turbulence.zero_reference") && m.contains("-0.008 <= z_m < 0.004 m"),
+                "{m}"
+            );
+        }
+        assert!(paper
+            .with_overrides(&["turbulence.zero_reference=-0.001"])
+            .is_ok());
+        // not a mixing-length case: z_m is not used
+        assert!(paper
+            .with_overrides(&["turbulence.zero_reference=0.006", "turbulence.model=sps"])
+            .is_ok());
+    }
+
+    #[test]
+    fn empty_file_refused_and_name_from_stem() {
+        let dir = std::env::temp_dir().join(format!("roughbed-case-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let empty = dir.join("empty.toml");
+        std::fs::write(&empty, "# nothing\n\n").unwrap();
+        let m = Case::from_file(&empty, &[]).unwrap_err().to_string();
+        assert!(m.contains("sets no keys"), "{m}");
+        let p = dir.join("my reach.toml");
+        std::fs::write(&p, "[flow]\ndepth = 0.1\n").unwrap();
+        let c = Case::from_file(&p, &[]).unwrap();
+        assert_eq!(c.name, "my_reach");
+        assert!(c.description.contains("my reach.toml"), "{}", c.description);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }
