@@ -123,6 +123,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             (s, "slope")
         }
     };
+    super::print_warnings(&super::regime_warnings(&case, &steady.summary), v);
     if let Some(path) = &args.out {
         write_file(path, steady.profile.to_csv().as_bytes())?;
     }

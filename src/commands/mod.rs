@@ -86,7 +86,8 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
 /// Case selection shared by every subcommand.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CaseArgs {
-    /// Case file (TOML, SPEC §5); default: the embedded paper case (kazemi2017).
+    /// Case file (TOML, keys in docs/physics.md and cases/kazemi2017.toml) or
+    /// the name of a bundled case; default: the embedded paper case (kazemi2017).
     #[arg(value_name = "CASE")]
     pub case: Option<PathBuf>,
     /// Override a case key, e.g. `--set sph.particle_spacing=0.004` (repeatable).
@@ -133,15 +134,136 @@ pub fn out_dir(out: Option<&Path>, command: &str, case: &Case) -> anyhow::Result
         Some(d) => d.to_path_buf(),
         None => PathBuf::from("out").join(format!("{command}-{}", case.name)),
     };
+    if let Ok(m) = std::fs::metadata(&dir) {
+        if !m.is_dir() {
+            return Err(InputError(format!(
+                "--out {}: exists and is not a directory ({}); give a directory",
+                dir.display(),
+                kind_of(&m)
+            ))
+            .into());
+        }
+    }
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("cannot create output directory {}", dir.display()))?;
     Ok(dir)
 }
 
-/// Write a file atomically, with the path in the error.
+/// What a file system entry is, for messages.
+fn kind_of(m: &std::fs::Metadata) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let t = m.file_type();
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if m.is_dir() {
+        "a directory"
+    } else if m.is_file() {
+        "a regular file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Write a file atomically, with the path in the error. A symbolic link is
+/// written through (its target is replaced, the link stays); an existing
+/// target that is not a regular file (device, directory, FIFO, socket) is
+/// refused as bad input, never replaced (docs/usage.md §4).
 pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    if let Ok(m) = std::fs::metadata(path) {
+        if !m.is_file() {
+            return Err(InputError(format!(
+                "{}: is {}, not a regular file; refusing to replace it (give the path of a file)",
+                path.display(),
+                kind_of(&m)
+            ))
+            .into());
+        }
+    }
     physics::io::atomic_write(path, bytes)
         .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// `--threads N`: at least one worker (omit the option for all cores).
+pub fn check_threads(threads: Option<usize>) -> anyhow::Result<()> {
+    if threads == Some(0) {
+        return Err(InputError(
+            "--threads 0: out of range: allowed --threads >= 1 (omit --threads to use all cores)"
+                .into(),
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// Relaxation time of the steady flow (s): the e-folding time of a small
+/// discharge perturbation, U_column / (2 g S0) for a quadratic (turbulent)
+/// bed friction law and U_column / (g S0) for a laminar one (linear law).
+/// The spin-up from 0.7 x the paper case's profile takes ln(30) times this
+/// to come within 1 % (docs/usage.md §1.6).
+pub fn relaxation_time(case: &Case, s: &::column::Summary) -> f64 {
+    let t = s.u_mean_column / (case.flow.gravity * case.flow.slope);
+    if case.turbulence.model == physics::TurbulenceModel::Laminar {
+        t
+    } else {
+        0.5 * t
+    }
+}
+
+/// Warnings for a 1-D result outside the model's regime (docs/usage.md
+/// §1.2): a laminar closure at a turbulent Reynolds number, a supercritical
+/// flow, a velocity too large for the case's SPH sound speed.
+pub fn regime_warnings(case: &Case, s: &::column::Summary) -> Vec<String> {
+    let mut w = Vec::new();
+    if case.turbulence.model == physics::TurbulenceModel::Laminar && s.reynolds > 2000.0 {
+        w.push(format!(
+            "turbulence.model = \"laminar\" at Reynolds number U h / nu = {:.3e} > 2000: a flow \
+             this fast is turbulent, so the laminar result (U = {:.4} m/s) is not physical; use \
+             turbulence.model = \"mixing-length\"",
+            s.reynolds, s.u_mean
+        ));
+    }
+    if s.froude > 1.0 {
+        w.push(format!(
+            "Froude number {:.3} > 1: supercritical flow (U = {:.4} m/s); check the bed inputs \
+             (bed.drag_coefficient, bed.roughness_height, turbulence.zero_reference) if the \
+             reach is not known to be supercritical",
+            s.froude, s.u_mean
+        ));
+    }
+    if case.sph.sound_speed < 10.0 * s.u_max {
+        w.push(format!(
+            "the maximum velocity {:.4} m/s is more than sph.sound_speed / 10 = {} m/s: an SPH \
+             run of this case would be too compressible (Mach {:.2}); for SPH raise \
+             sph.sound_speed to at least {:.1}",
+            s.u_max,
+            case.sph.sound_speed / 10.0,
+            s.u_max / case.sph.sound_speed,
+            (10.0 * s.u_max).ceil()
+        ));
+    }
+    w
+}
+
+/// Print `warnings` on stderr unless quiet.
+pub fn print_warnings(warnings: &[String], v: Verbosity) {
+    if v != Verbosity::Quiet {
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+    }
 }
 
 /// Weak compressibility needs c0 >= 10 × the largest expected velocity

@@ -47,9 +47,9 @@ impl SphBars {
         let bar = self.bars.entry(label.to_string()).or_insert_with(|| {
             let b = self.multi.add(ProgressBar::new(1000));
             b.set_style(
-                ProgressStyle::with_template(
-                    "{prefix:>28} [{bar:30}] {msg} (wall {elapsed_precise}, eta {eta})",
-                )
+                // `wide_msg` takes what the terminal width leaves (no line
+                // longer than the terminal); the bar itself is 20 wide
+                ProgressStyle::with_template("{prefix} [{bar:20}] {elapsed}/eta {eta} {wide_msg}")
                 .expect("valid template")
                 .progress_chars("=> "),
             );
@@ -61,7 +61,7 @@ impl SphBars {
             .q_ref
             .map_or(String::new(), |q| format!(" ({:.3} of 1-D)", p.q / q));
         bar.set_message(format!(
-            "t {:.2}/{:.2} s, q {:.4e} m²/s{rel}, {:.2} M p-steps/s",
+            "t {:.2}/{:.2} s, q {:.3e} m²/s{rel}, {:.2} M p-steps/s",
             p.t,
             p.t_end,
             p.q,
@@ -69,10 +69,13 @@ impl SphBars {
         ));
     }
 
-    /// Finish all bars.
+    /// Remove all bars from the terminal (where they stopped, not jumping to
+    /// 100 % on an interrupted run), so that what is printed next starts on
+    /// a line of its own.
     pub fn finish(&mut self) {
         for b in self.bars.values() {
-            b.finish();
+            b.finish_and_clear();
         }
+        let _ = self.multi.clear();
     }
 }

@@ -12,12 +12,16 @@ use serde::Serialize;
 use super::progress::SphBars;
 use super::{out_dir, write_file, CaseArgs, InputError, Verbosity};
 
+/// Exit code of a run stopped by Ctrl-C (128 + SIGINT).
+const EXIT_INTERRUPTED: i32 = 130;
+
 const EXAMPLES: &str = "\
 Examples:
   roughbed sph --set sph.particle_spacing=0.004 --t-end 5      quick paper-case run
   roughbed sph --init column --init-scale 0.7                  start from 0.7 x the 1-D profile
   roughbed sph cases/laminar.toml --vtk-every 0.1              laminar film with ParaView snapshots
-  roughbed sph --resume out/sph-kazemi2017 --t-end 30          continue a run (same case and --set)
+  roughbed sph --resume out/sph-kazemi2017 --t-end 30          continue a run (its case is in the checkpoint)
+  roughbed sph --resume out/a --out out/b --t-end 30           continue into another directory (out/a untouched)
 
 Writes into --out (default out/sph-<case>): profile.csv (time-averaged bins:
 z, z_mean, u, w, rho, p, tau_model, tau_visc, tau_reynolds, tau_total, drag,
@@ -25,7 +29,10 @@ u_rms, w_rms, samples; SI units in the header), planeflux.csv (x-momentum flux
 through horizontal planes by pair-force kind), history.csv (q, kinetic
 energy, max|u|, density spread, dt), windows.csv (<u> per bin per time
 window), summary.json, checkpoint.bin and vtk/particles_*.vtk.
-Exit code 3 on a blow-up.";
+Steadiness is judged only over an averaging window of at least half the
+relaxation time of the flow (docs/usage.md §2.1), otherwise \"not judged\".
+Exit code 2 on bad input or a refused checkpoint, 3 on a blow-up, 130 when
+interrupted (Ctrl-C; the command that continues the run is printed).";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]
@@ -33,7 +40,7 @@ pub struct Args {
     #[command(flatten)]
     pub case: CaseArgs,
     /// Physical end time (s); default sph.t_end of the case.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub t_end: Option<f64>,
     /// Output directory (default out/sph-<case>, or the --resume directory).
     #[arg(long, value_name = "DIR")]
@@ -43,15 +50,17 @@ pub struct Args {
     #[arg(long, value_name = "rest|column")]
     pub init: Option<String>,
     /// Scale of the 1-D profile for --init column; same as --set sph.init_scale=...
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_negative_numbers = true)]
     pub init_scale: Option<f64>,
-    /// Resume from the checkpoint in DIR (the case and --set options must match).
+    /// Resume from the checkpoint in DIR. Without CASE the case stored in the
+    /// checkpoint is used (--set options apply on top); a CASE and --set
+    /// options must give the same case. With --out elsewhere, DIR is only read.
     #[arg(long, value_name = "DIR")]
     pub resume: Option<PathBuf>,
     /// Write a VTK snapshot every T seconds of simulated time.
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub vtk_every: Option<f64>,
-    /// Worker threads (default: all cores).
+    /// Worker threads, at least 1 (default: all cores).
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 }
@@ -62,20 +71,102 @@ struct Summary<'a> {
     case_hash: String,
     t_end: f64,
     interrupted: bool,
-    steady: bool,
+    /// `null` when not judged (see `steadiness`).
+    steady: Option<bool>,
+    /// "steady", "not steady", "not judged" or "nothing averaged".
+    steadiness: &'static str,
+    /// Length of the averaging window actually run (s).
+    averaging_window: f64,
+    /// Shortest window over which steadiness is judged (s).
+    min_steadiness_window: Option<f64>,
     trend: f64,
+    /// m^2/s
     q_mean: f64,
+    /// m^2/s
     q_1d: Option<f64>,
     stats: &'a sph::RunStats,
     /// Share of the plane-flux total carried by pressure pairs at mid-depth.
     pressure_share_mid_depth: f64,
+    /// m^2/s
     nu_numerical_mid_depth: f64,
+    /// Units of the dimensional entries above.
+    units: Units,
     scheme: &'a physics::case::SphSettings,
     turbulence: &'a physics::case::Turbulence,
 }
 
+#[derive(Serialize)]
+struct Units {
+    t_end: &'static str,
+    averaging_window: &'static str,
+    q_mean: &'static str,
+    q_1d: &'static str,
+    nu_numerical_mid_depth: &'static str,
+}
+
+const UNITS: Units = Units {
+    t_end: "s",
+    averaging_window: "s",
+    q_mean: "m^2/s",
+    q_1d: "m^2/s",
+    nu_numerical_mid_depth: "m^2/s",
+};
+
+/// Shortest averaging window over which a discharge trend says anything:
+/// half the relaxation time T_r of the flow. A flow a relative δ from
+/// steady drifts by about δ W / T_r over a window W, so at W = T_r / 2 a
+/// flow within 2 x `verify.steadiness` of its steady state can pass the
+/// trend test, and in a shorter window a flow still far from steady would
+/// be called steady. At least 10 samples are needed as well
+/// (docs/usage.md §2.1).
+const MIN_WINDOW_RELAXATION_FRACTION: f64 = 0.5;
+const MIN_WINDOW_SAMPLES: usize = 10;
+
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
-    let mut case = args.case.load_for_sph()?;
+    super::check_threads(args.threads)?;
+    if let Some(t) = args.t_end {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(InputError(format!(
+                "--t-end {t}: out of range: allowed --t-end > 0 (s)"
+            ))
+            .into());
+        }
+    }
+    if let Some(e) = args.vtk_every {
+        if !(e.is_finite() && e > 0.0) {
+            return Err(InputError(format!(
+                "--vtk-every {e}: out of range: allowed --vtk-every > 0 (s)"
+            ))
+            .into());
+        }
+    }
+    // what the checkpoint to resume from holds (checked before anything runs)
+    let info = match &args.resume {
+        Some(r) => {
+            let file = r.join(sph::checkpoint::FILE);
+            if !file.is_file() {
+                return Err(InputError(format!(
+                    "--resume {}: no checkpoint there ({} not found); start the run with --out {} first",
+                    r.display(),
+                    file.display(),
+                    r.display()
+                ))
+                .into());
+            }
+            Some(sph::checkpoint::info(r)?)
+        }
+        None => None,
+    };
+    let mut case = match info.as_ref().and_then(|i| i.case.as_ref()) {
+        // `--resume DIR` without a case file: the case the run started with
+        Some(stored) if args.case.case.is_none() => {
+            let sets: Vec<&str> = args.case.set.iter().map(String::as_str).collect();
+            let c = stored.with_overrides(&sets)?;
+            c.check_sph()?;
+            c
+        }
+        _ => args.case.load_for_sph()?,
+    };
     let mut sets = Vec::new();
     if let Some(i) = &args.init {
         if i != "rest" && i != "column" {
@@ -90,24 +181,20 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         let s: Vec<&str> = sets.iter().map(String::as_str).collect();
         case = case.with_overrides(&s)?;
     }
-    if let Some(t) = args.t_end {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(InputError(format!("--t-end {t}: must be a time > 0 (s)")).into());
-        }
-    }
-    if let Some(e) = args.vtk_every {
-        if !(e.is_finite() && e > 0.0) {
-            return Err(InputError(format!("--vtk-every {e}: must be a time > 0 (s)")).into());
-        }
-    }
-    if let Some(r) = &args.resume {
-        let file = r.join(sph::checkpoint::FILE);
-        if !file.is_file() {
+    let t_end = args.t_end.unwrap_or(case.sph.t_end);
+    if let (Some(i), Some(r)) = (&info, &args.resume) {
+        if t_end <= i.t {
+            let given = match args.t_end {
+                Some(t) => format!("--t-end {t} s"),
+                None => format!("sph.t_end = {t_end} s"),
+            };
             return Err(InputError(format!(
-                "--resume {}: no checkpoint there ({} not found); start the run with --out {} first",
+                "--resume {}: {given} is not later than the time of its checkpoint, t = {} s \
+                 (step {}): nothing to run; give --t-end later than {} s to extend the run",
                 r.display(),
-                file.display(),
-                r.display()
+                i.t,
+                i.step,
+                i.t
             ))
             .into());
         }
@@ -117,7 +204,22 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         (None, Some(r)) => out_dir(Some(r), "sph", &case)?,
         (None, None) => out_dir(None, "sph", &case)?,
     };
-    let ck_dir = args.resume.clone().unwrap_or_else(|| out.clone());
+    // checkpoints go to the output directory; a --resume directory elsewhere
+    // is only read: its checkpoint is checked against the case and copied
+    if let Some(r) = &args.resume {
+        let same = match (std::fs::canonicalize(r), std::fs::canonicalize(&out)) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if !same {
+            let from = r.join(sph::checkpoint::FILE);
+            let bytes = std::fs::read(&from)
+                .with_context(|| format!("cannot read {}", from.display()))?;
+            sph::checkpoint::decode(&case, &bytes, &from.display().to_string())?;
+            write_file(&out.join(sph::checkpoint::FILE), &bytes)?;
+        }
+    }
+    let ck_dir = out.clone();
     // the 1-D steady profile: seeds --init column and is the reference for q
     let need_profile = case.sph.init == physics::Init::Column && args.resume.is_none();
     let steady = match column::solve_steady(&case) {
@@ -147,7 +249,6 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         // a second handler in the same process (tests) is not an error here
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
-    let t_end = args.t_end.unwrap_or(case.sph.t_end);
     super::warn_sph_settings(&case, v);
     if t_end <= case.sph.average_from && v != Verbosity::Quiet {
         // legitimate for a spin-up to be resumed later with a longer --t-end
@@ -179,6 +280,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let result = sph::run(&case, &opts, &mut |p| bars.update(&label, p));
     bars.finish();
     let res = result.with_context(|| format!("SPH run of case `{}`", case.name))?;
+    let t_run = res.stats.t;
     write_file(&out.join("profile.csv"), res.profile.to_csv().as_bytes())?;
     write_file(
         &out.join("planeflux.csv"),
@@ -188,14 +290,42 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         &out.join("history.csv"),
         sph::history_csv(&res.history).as_bytes(),
     )?;
+    // a window that the run ended inside is listed up to the run's end
     let mut w = String::from("t0_s,t1_s,bin,z_m,u_m_s\n");
     for win in &res.windows {
+        let t1 = win.t1.min(t_run);
         for (k, u) in win.u.iter().enumerate() {
             let z = res.profile.z.get(k).copied().unwrap_or(f64::NAN);
-            w.push_str(&format!("{},{},{k},{z:.6e},{u:.9e}\n", win.t0, win.t1));
+            w.push_str(&format!("{},{t1},{k},{z:.6e},{u:.9e}\n", win.t0));
         }
     }
     write_file(&out.join("windows.csv"), w.as_bytes())?;
+    // steadiness: judged only over a long enough window (docs/usage.md §2.1)
+    let avg: Vec<f64> = res
+        .history
+        .iter()
+        .filter(|h| h.t >= case.sph.average_from)
+        .map(|h| h.t)
+        .collect();
+    let window = match (avg.first(), avg.last()) {
+        (Some(a), Some(b)) => b - a,
+        _ => 0.0,
+    };
+    let min_window = steady
+        .as_ref()
+        .map(|s| MIN_WINDOW_RELAXATION_FRACTION * super::relaxation_time(&case, &s.summary))
+        .filter(|t| t.is_finite());
+    let averaged = avg.len() >= 3 && res.q_mean.is_finite();
+    let judged = averaged
+        && res.trend.is_finite()
+        && avg.len() >= MIN_WINDOW_SAMPLES
+        && min_window.is_some_and(|m| window >= m);
+    let steadiness = match (averaged, judged) {
+        (false, _) => "nothing averaged",
+        (true, false) => "not judged",
+        (true, true) if res.steady => "steady",
+        (true, true) => "not steady",
+    };
     let pf = &res.plane_flux;
     let mid = 0.5 * (case.bed.level + case.bed.roughness_height + case.flow.depth);
     let k = (0..pf.z.len())
@@ -206,7 +336,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
                 .unwrap()
         })
         .unwrap_or(0);
-    let (share, nu_num) = if pf.z.is_empty() {
+    let (share, nu_num) = if pf.z.is_empty() || !averaged {
         (f64::NAN, f64::NAN)
     } else {
         (pf.pressure[k] / pf.total[k], pf.nu_numerical[k])
@@ -216,13 +346,17 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         case_hash: format!("{:016x}", case.hash()),
         t_end,
         interrupted: res.interrupted,
-        steady: res.steady,
+        steady: judged.then_some(res.steady),
+        steadiness,
+        averaging_window: window,
+        min_steadiness_window: min_window,
         trend: res.trend,
         q_mean: res.q_mean,
         q_1d: q1,
         stats: &res.stats,
         pressure_share_mid_depth: share,
         nu_numerical_mid_depth: nu_num,
+        units: UNITS,
         scheme: &case.sph,
         turbulence: &case.turbulence,
     };
@@ -244,27 +378,75 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             st.dt,
             st.dt_limit
         );
-        let rel = q1.map_or(String::new(), |q| {
-            format!(" = {:.3} x the 1-D q", res.q_mean / q)
-        });
-        println!(
-            "mean q over the averaging window {:.5e} m^2/s{rel}; trend {:+.4} ({})",
-            res.q_mean,
-            res.trend,
-            if res.steady { "steady" } else { "NOT steady" }
-        );
-        println!(
-            "pressure-pair share of the mid-depth stress {:.1} % (numerical viscosity {:.2e} m^2/s)",
-            100.0 * share,
-            nu_num
-        );
+        if averaged {
+            let rel = q1.map_or(String::new(), |q| {
+                format!(" = {:.3} x the 1-D q", res.q_mean / q)
+            });
+            let judgement = match steadiness {
+                "steady" => "steady".to_string(),
+                "not steady" => "NOT steady".to_string(),
+                _ => format!(
+                    "steadiness not judged: the {window:.3} s window ({} samples) is shorter \
+                     than {}",
+                    avg.len(),
+                    match min_window {
+                        Some(m) => format!(
+                            "{m:.3} s (half the relaxation time of the flow) or \
+                             {MIN_WINDOW_SAMPLES} samples"
+                        ),
+                        None => "needed (no 1-D relaxation time)".into(),
+                    }
+                ),
+            };
+            println!(
+                "mean q over the averaging window {:.5e} m^2/s{rel}; trend {:+.4} ({judgement})",
+                res.q_mean, res.trend,
+            );
+            println!(
+                "pressure-pair share of the mid-depth stress {:.1} % (numerical viscosity {:.2e} m^2/s)",
+                100.0 * share,
+                nu_num
+            );
+        } else {
+            println!(
+                "nothing averaged: the run ended at t = {t_run:.3} s, before 3 samples after \
+                 sph.average_from = {} s (no mean q, the profile holds no samples); resume with a \
+                 later --t-end",
+                case.sph.average_from
+            );
+        }
         println!("wrote {}", out.display());
     }
     if res.interrupted {
+        // the checkpoint holds the case: --resume alone continues the run
+        let mut cmd = format!("roughbed sph --resume {}", shell_word(&out.to_string_lossy()));
+        if let Some(t) = args.t_end {
+            cmd.push_str(&format!(" --t-end {t}"));
+        }
+        if let Some(e) = args.vtk_every {
+            cmd.push_str(&format!(" --vtk-every {e}"));
+        }
+        if let Some(n) = args.threads {
+            cmd.push_str(&format!(" --threads {n}"));
+        }
         eprintln!(
-            "interrupted: checkpoint and averages so far written; resume with --resume {}",
-            ck_dir.display()
+            "interrupted at t = {t_run:.4} s: checkpoint and averages so far written to {}; \
+             continue with:\n  {cmd}",
+            out.display()
         );
+        std::process::exit(EXIT_INTERRUPTED);
     }
     Ok(())
+}
+
+/// `s` quoted for a POSIX shell when it needs it.
+fn shell_word(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+@%".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
 }

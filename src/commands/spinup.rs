@@ -90,6 +90,18 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         super::column::input_or_numerical(e, flag)
     })?;
     let qs = run.steady.summary.q;
+    let mut warnings = super::regime_warnings(&case, &run.steady.summary);
+    let t_relax = super::relaxation_time(&case, &run.steady.summary);
+    if args.dt.is_some() && run.dt > t_relax {
+        warnings.push(format!(
+            "--dt {} s is larger than the relaxation time of the flow, {t_relax:.4} s \
+             (docs/usage.md §1.6): the time history is not resolved and the time to steady is only \
+             known to within a step; use --dt {:.3e} or less (or omit --dt for T/400)",
+            run.dt,
+            t_relax / 20.0
+        ));
+    }
+    super::print_warnings(&warnings, v);
     if let Some(dir) = &args.out {
         let dir = out_dir(Some(dir), "spinup", &case)?;
         write_file(&dir.join("history.csv"), run.history_csv().as_bytes())?;

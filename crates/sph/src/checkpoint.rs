@@ -1,11 +1,16 @@
 //! Checkpoints: the particle state, the running averages and the history in
 //! one binary file, written atomically (`physics::io::atomic_write`).
 //!
-//! Layout: magic `RBSPHCK\0`, format version (u32), case hash (u64, of the
-//! case with `sph.t_end` and `sph.checkpoint_every` neutralised so a run can
-//! be extended), payload length (u64), payload, FNV-1a checksum of the
-//! payload (u64). All numbers little-endian; floats stored bit-exactly, so a
-//! resumed run is bitwise identical to an uninterrupted one.
+//! Layout (version 2): magic `RBSPHCK\0`, format version (u32), case hash
+//! (u64, of the case with `sph.t_end`, `sph.average_from` and
+//! `sph.checkpoint_every` neutralised so a run can be extended), length of the
+//! resolved case as TOML (u64), that text (UTF-8), payload length (u64),
+//! payload, FNV-1a checksum of case text and payload (u64). Version 1 files
+//! (no case text; checksum of the payload) are still read. All numbers
+//! little-endian; floats stored bit-exactly, so a resumed run is bitwise
+//! identical to an uninterrupted one. The stored case lets `roughbed sph
+//! --resume DIR` run without repeating the case options and lets a refused
+//! resume name the keys that differ (docs/usage.md §2.3).
 
 use std::path::Path;
 
@@ -17,7 +22,7 @@ use crate::{HistoryRow, SphError};
 
 const MAGIC: &[u8; 8] = b"RBSPHCK\0";
 /// Current format version.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 /// File name inside the checkpoint directory.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -145,14 +150,179 @@ pub fn encode(case: &Case, s: &Snapshot) -> Vec<u8> {
         }
     }
     let payload = e.0;
-    let mut out = Vec::with_capacity(payload.len() + 40);
+    let text = case.to_toml().into_bytes();
+    let mut out = Vec::with_capacity(payload.len() + text.len() + 48);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&case_hash(case).to_le_bytes());
+    out.extend_from_slice(&(text.len() as u64).to_le_bytes());
+    out.extend_from_slice(&text);
     out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
     out.extend_from_slice(&payload);
-    out.extend_from_slice(&fnv(&payload).to_le_bytes());
+    let mut summed = text;
+    summed.extend_from_slice(&payload);
+    out.extend_from_slice(&fnv(&summed).to_le_bytes());
     out
+}
+
+/// The parts of a checkpoint file whose frame (magic, version, lengths,
+/// checksum) is intact; the case hash is not compared.
+struct Frame<'a> {
+    hash: u64,
+    /// The resolved case as TOML (version 2 files).
+    case_text: Option<&'a str>,
+    payload: &'a [u8],
+}
+
+fn frame<'a>(bytes: &'a [u8], bad: &dyn Fn(String) -> SphError) -> Result<Frame<'a>, SphError> {
+    if bytes.len() < 28 || &bytes[..8] != MAGIC {
+        return Err(bad("not a roughbed SPH checkpoint (bad magic)".into()));
+    }
+    let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
+    let hash = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
+    let read_len = |at: usize| -> Option<usize> {
+        bytes
+            .get(at..at + 8)
+            .map(|b| u64::from_le_bytes(b.try_into().unwrap()) as usize)
+    };
+    let truncated = |expected: String| {
+        bad(format!(
+            "truncated or padded: {} bytes, header says {expected}",
+            bytes.len()
+        ))
+    };
+    match version {
+        1 => {
+            let len = read_len(20).unwrap_or(usize::MAX);
+            let total = 28usize.saturating_add(len).saturating_add(8);
+            if bytes.len() != total {
+                return Err(truncated(total.to_string()));
+            }
+            let payload = &bytes[28..28 + len];
+            let sum = u64::from_le_bytes(bytes[28 + len..].try_into().unwrap());
+            if sum != fnv(payload) {
+                return Err(bad("checksum mismatch (corrupt file)".into()));
+            }
+            Ok(Frame {
+                hash,
+                case_text: None,
+                payload,
+            })
+        }
+        2 => {
+            let lens = read_len(20)
+                .filter(|&tl| tl <= bytes.len())
+                .and_then(|tl| read_len(28 + tl).map(|pl| (tl, pl)));
+            let Some((tl, pl)) = lens else {
+                return Err(truncated("more".into()));
+            };
+            let total = 36usize
+                .saturating_add(tl)
+                .saturating_add(pl)
+                .saturating_add(8);
+            if bytes.len() != total {
+                return Err(truncated(total.to_string()));
+            }
+            let text = &bytes[28..28 + tl];
+            let payload = &bytes[36 + tl..36 + tl + pl];
+            let sum = u64::from_le_bytes(bytes[36 + tl + pl..].try_into().unwrap());
+            let mut summed = text.to_vec();
+            summed.extend_from_slice(payload);
+            if sum != fnv(&summed) {
+                return Err(bad("checksum mismatch (corrupt file)".into()));
+            }
+            let case_text = std::str::from_utf8(text)
+                .map_err(|_| bad("the stored case is not UTF-8 (corrupt file)".into()))?;
+            Ok(Frame {
+                hash,
+                case_text: Some(case_text),
+                payload,
+            })
+        }
+        v => Err(bad(format!(
+            "format version {v}, this build reads versions 1 and {VERSION}"
+        ))),
+    }
+}
+
+/// The keys whose values differ between two cases (`key = then in the
+/// checkpoint, now now`), ignoring the keys a resume may change.
+fn differing_keys(then: &Case, now: &Case) -> Vec<String> {
+    fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => {
+                for (k, v) in m {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    flat(&key, v, out);
+                }
+            }
+            v => out.push((prefix.to_string(), v.to_string())),
+        }
+    }
+    let (mut a, mut b) = (Vec::new(), Vec::new());
+    flat("", &serde_json::to_value(then).unwrap_or_default(), &mut a);
+    flat("", &serde_json::to_value(now).unwrap_or_default(), &mut b);
+    let free = [
+        "name",
+        "description",
+        "sph.t_end",
+        "sph.average_from",
+        "sph.checkpoint_every",
+    ];
+    a.iter()
+        .filter(|(k, _)| !free.contains(&k.as_str()))
+        .filter_map(|(k, va)| {
+            let vb = b.iter().find(|(kb, _)| kb == k).map(|(_, v)| v.as_str());
+            (vb != Some(va.as_str())).then(|| {
+                format!(
+                    "{k} = {va} in the checkpoint, {} now",
+                    vb.unwrap_or("absent")
+                )
+            })
+        })
+        .collect()
+}
+
+/// What a checkpoint says about itself, before it is matched to a case.
+#[derive(Debug, Clone)]
+pub struct Info {
+    /// The case the run was started with (`None` for a version-1 file).
+    pub case: Option<Case>,
+    /// Simulated time of the checkpoint (s).
+    pub t: f64,
+    /// Steps done.
+    pub step: u64,
+}
+
+/// Read the frame of `dir/checkpoint.bin` (magic, version, lengths,
+/// checksum) and the case and time it holds, without comparing cases.
+pub fn info(dir: &Path) -> Result<Info, SphError> {
+    let path = dir.join(FILE);
+    let origin = path.display().to_string();
+    let bytes = std::fs::read(&path).map_err(|e| SphError::Checkpoint {
+        path: origin.clone(),
+        why: format!("cannot read: {e}"),
+    })?;
+    let bad = |why: String| SphError::Checkpoint {
+        path: origin.clone(),
+        why,
+    };
+    let f = frame(&bytes, &bad)?;
+    let mut d = Dec(f.payload, 0);
+    let t = d.f64().map_err(bad)?;
+    let step = d.u64().map_err(bad)?;
+    let case = match f.case_text {
+        Some(text) => Some(
+            Case::from_toml(text, &format!("case stored in {origin}"), &[])
+                .map_err(|e| bad(format!("stored case unreadable: {e}")))?,
+        ),
+        None => None,
+    };
+    Ok(Info { case, t, step })
 }
 
 /// Decode a snapshot, refusing foreign, mismatched or truncated files.
@@ -161,36 +331,24 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
         path: origin.to_string(),
         why,
     };
-    if bytes.len() < 28 || &bytes[..8] != MAGIC {
-        return Err(bad("not a roughbed SPH checkpoint (bad magic)".into()));
-    }
-    let version = u32::from_le_bytes(bytes[8..12].try_into().unwrap());
-    if version != VERSION {
+    let f = frame(bytes, &bad)?;
+    if f.hash != case_hash(case) {
+        let diff = f
+            .case_text
+            .and_then(|t| Case::from_toml(t, origin, &[]).ok())
+            .map(|then| differing_keys(&then, case))
+            .unwrap_or_default();
+        let what = if diff.is_empty() {
+            format!("hash {:016x}, this case {:016x}", f.hash, case_hash(case))
+        } else {
+            diff.join("; ")
+        };
         return Err(bad(format!(
-            "format version {version}, this build reads version {VERSION}"
+            "written for a different case ({what}); resume with the same case file and --set \
+             options, or with --resume DIR alone (the checkpoint holds its case)"
         )));
     }
-    let hash = u64::from_le_bytes(bytes[12..20].try_into().unwrap());
-    if hash != case_hash(case) {
-        return Err(bad(format!(
-            "written for a different case (hash {hash:016x}, this case {:016x}); \
-             resume with the same case file and --set options",
-            case_hash(case)
-        )));
-    }
-    let len = u64::from_le_bytes(bytes[20..28].try_into().unwrap()) as usize;
-    if bytes.len() != 28 + len + 8 {
-        return Err(bad(format!(
-            "truncated or padded: {} bytes, header says {}",
-            bytes.len(),
-            28 + len + 8
-        )));
-    }
-    let payload = &bytes[28..28 + len];
-    let sum = u64::from_le_bytes(bytes[28 + len..].try_into().unwrap());
-    if sum != fnv(payload) {
-        return Err(bad("checksum mismatch (corrupt file)".into()));
-    }
+    let payload = f.payload;
     let mut d = Dec(payload, 0);
     (|| -> Result<Snapshot, String> {
         let t = d.f64()?;
