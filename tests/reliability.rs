@@ -456,7 +456,7 @@ fn bad_sph_input_names_key_value_and_range() {
         ],
     );
     sph(&["--init", "warm"], &["--init warm", "`rest` or `column`"]);
-    sph(&["--t-end=0"], &["--t-end 0", "must be a time > 0 (s)"]);
+    sph(&["--t-end=0"], &["--t-end 0", "allowed --t-end > 0 (s)"]);
     // the same SPH checks in a case file, and for verify / converge
     std::fs::create_dir_all(std::env::temp_dir()).unwrap();
     let f = std::env::temp_dir().join(format!("roughbed-rel-coarse-{}.toml", std::process::id()));

@@ -1,0 +1,495 @@
+//! Reliability and UX hardening of the real `roughbed` binary: no silent
+//! nonsense (a zero reference above the drag zone, a closure outside its
+//! regime, an empty case file, steadiness judged on too short a window), no
+//! lost or overwritten state (resume into another directory, symlinks and
+//! devices as `--out`, `--t-end` before the checkpoint, `--threads 0`,
+//! Ctrl-C), and messages that point to the right place (line numbers of
+//! dotted keys, did-you-mean across sections, negative option values, help
+//! text that cites docs/). The decisions are in docs/usage.md.
+//!
+//! Every SPH child is tiny (4 mm spacing, at most 0.1 s of simulated time,
+//! one thread) so the tests can run side by side on two cores.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn roughbed() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_roughbed"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn run(args: &[&str]) -> Output {
+    roughbed().args(args).output().expect("run roughbed")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A fresh (absent) temporary directory.
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("roughbed-hard-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `args` fail with exit code `code`, no panic, and stderr contains every needle.
+fn fails(args: &[&str], code: i32, needles: &[&str]) -> String {
+    let o = run(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: missing `{n}` in: {err}");
+    }
+    err
+}
+
+/// `args` succeed; returns (stdout, stderr).
+fn ok(args: &[&str]) -> (String, String) {
+    let o = run(args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    (stdout(&o), stderr(&o))
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// A tiny paper-case SPH run: 4 mm spacing, 0.1 s, samples every 2 ms from
+/// 0.02 s, checkpoints every 0.02 s, from 0.7 x the 1-D profile, one thread.
+fn sph_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![
+        "sph",
+        "--set",
+        "sph.particle_spacing=0.004",
+        "--set",
+        "sph.t_end=0.1",
+        "--set",
+        "sph.average_from=0.02",
+        "--set",
+        "sph.sample_every=0.002",
+        "--set",
+        "sph.checkpoint_every=0.02",
+        "--init",
+        "column",
+        "--init-scale",
+        "0.7",
+        "--threads",
+        "1",
+    ];
+    v.extend_from_slice(extra);
+    v
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+// ------------------------------------------------------- silent nonsense
+
+#[test]
+fn zero_reference_above_the_drag_zone_is_refused() {
+    // paper case: drag zone top at z_b + R_k = 0.004 m
+    for zm in ["0.006", "0.01", "0.004"] {
+        fails(
+            &[
+                "column",
+                "--set",
+                &format!("turbulence.zero_reference={zm}"),
+            ],
+            2,
+            &[
+                "turbulence.zero_reference",
+                "top of the drag zone",
+                "-0.008 <= z_m < 0.004 m",
+                "viscous film",
+            ],
+        );
+    }
+    // the field case of docs/usage.md with "zero at the crests" = zone top
+    let d = tmp("field");
+    let f = write(
+        &d,
+        "field.toml",
+        "[flow]\ndepth = 0.3\nslope = 0.002\n[bed]\nlevel = -0.03\nroughness_height = 0.03\n\
+         grain_diameter = 0.03\n[turbulence]\nzero_reference = 0\n",
+    );
+    let f = f.to_str().unwrap();
+    fails(
+        &["column", f],
+        2,
+        &[&format!("{f}:9:"), "-0.03 <= z_m < 0 m"],
+    );
+    // inside the zone: a result
+    ok(&["column", f, "--set", "turbulence.zero_reference=-0.009"]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn results_outside_the_models_regime_warn_on_stderr() {
+    // the paper case itself: no warning
+    let (_, err) = ok(&["column"]);
+    assert!(!err.contains("warning"), "{err}");
+    // laminar closure at Re ~ 1e8
+    let (out, err) = ok(&[
+        "column",
+        "--set",
+        "turbulence.model=laminar",
+        "--set",
+        "flow.depth=1",
+        "--set",
+        "flow.slope=0.01",
+        "--json",
+    ]);
+    assert!(out.contains("\"U\""), "{out}");
+    for n in [
+        "warning: turbulence.model = \"laminar\" at Reynolds number",
+        "> 2000",
+        "Froude number",
+        "supercritical",
+        "sph.sound_speed",
+    ] {
+        assert!(err.contains(n), "missing `{n}` in {err}");
+    }
+    // a spin-up step longer than the relaxation time (3.9 s for the paper case)
+    let (_, err) = ok(&["spinup", "--dt", "5"]);
+    assert!(
+        err.contains("--dt 5 s is larger than the relaxation time"),
+        "{err}"
+    );
+    let (_, err) = ok(&["spinup", "--dt", "0.05"]);
+    assert!(!err.contains("warning"), "{err}");
+    // -q silences warnings
+    let (_, err) = ok(&["-q", "column", "--set", "turbulence.model=laminar"]);
+    assert!(err.is_empty(), "{err}");
+}
+
+#[test]
+fn an_empty_case_file_is_refused() {
+    let d = tmp("empty");
+    let f = write(&d, "empty.toml", "# a comment only\n\n");
+    fails(
+        &["column", f.to_str().unwrap()],
+        2,
+        &["empty.toml", "sets no keys"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn steadiness_is_not_judged_on_short_windows_and_nothing_averaged_says_so() {
+    let d = tmp("judge");
+    let ds = d.to_str().unwrap();
+    // ends before sph.average_from: nothing averaged, no NaN summary
+    let (out, _) = ok(&sph_args(&["--t-end", "0.01", "--out", ds]));
+    assert!(out.contains("nothing averaged"), "{out}");
+    assert!(!out.contains("NaN") && !out.contains("steady"), "{out}");
+    let s = json(&d.join("summary.json"));
+    assert_eq!(s["steadiness"], "nothing averaged");
+    assert!(s["steady"].is_null() && s["q_mean"].is_null());
+    // a 0.04 s window at q = 0.7 q_1d: trend small, but far too short to judge
+    let (out, _) = ok(&sph_args(&["--resume", ds, "--t-end", "0.06"]));
+    assert!(out.contains("steadiness not judged"), "{out}");
+    assert!(!out.contains("(steady)"), "{out}");
+    let s = json(&d.join("summary.json"));
+    assert_eq!(s["steadiness"], "not judged");
+    assert!(s["steady"].is_null());
+    let m = s["min_steadiness_window"].as_f64().unwrap();
+    assert!((1.5..2.5).contains(&m), "min window {m} s");
+    assert_eq!(s["units"]["q_mean"], "m^2/s");
+    // no window ends after the run
+    let t_run = s["stats"]["t"].as_f64().unwrap();
+    let w = std::fs::read_to_string(d.join("windows.csv")).unwrap();
+    for line in w.lines().skip(1) {
+        let t1: f64 = line.split(',').nth(1).unwrap().parse().unwrap();
+        assert!(t1 <= t_run, "window end {t1} after the run's end {t_run}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+// ------------------------------------------------- lost or overwritten state
+
+fn files(d: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn resume_into_another_directory_leaves_the_source_untouched() {
+    let (a, b, c) = (tmp("resA"), tmp("resB"), tmp("resC"));
+    let (as_, bs, cs) = (
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        c.to_str().unwrap(),
+    );
+    ok(&sph_args(&["-q", "--t-end", "0.02", "--out", as_]));
+    let before = files(&a);
+    // --resume A --out B, with the case taken from A's checkpoint
+    ok(&[
+        "sph",
+        "-q",
+        "--resume",
+        as_,
+        "--out",
+        bs,
+        "--t-end",
+        "0.03",
+        "--threads",
+        "1",
+    ]);
+    assert!(files(&a) == before, "the --resume directory was modified");
+    assert!(b.join("checkpoint.bin").is_file(), "B is not resumable");
+    let sb = json(&b.join("summary.json"));
+    assert!((sb["stats"]["t"].as_f64().unwrap() - 0.03).abs() < 1e-3);
+    // and B resumes
+    ok(&[
+        "sph",
+        "-q",
+        "--resume",
+        bs,
+        "--t-end",
+        "0.035",
+        "--threads",
+        "1",
+    ]);
+    // a refused resume names the keys that differ, and writes nothing
+    fails(
+        &sph_args(&[
+            "--resume",
+            as_,
+            "--out",
+            cs,
+            "--t-end",
+            "0.03",
+            "--set",
+            "sph.cfl=0.15",
+        ]),
+        2,
+        &["written for a different case", "sph.cfl", "in the checkpoint"],
+    );
+    assert!(!c.join("checkpoint.bin").exists());
+    // --t-end not later than the checkpoint: refused, not a silent no-op
+    fails(
+        &["sph", "--resume", as_, "--t-end", "0.01"],
+        2,
+        &["--t-end 0.01 s is not later than", "checkpoint", "t = 0.02"],
+    );
+    assert!(files(&a) == before);
+    for d in [&a, &b, &c] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn threads_zero_and_negative_values_get_range_messages() {
+    // tiny settings, so that a regression that accepts the value runs briefly
+    let tiny = |extra: &[&'static str]| {
+        let mut v = vec![
+            "sph",
+            "--set",
+            "sph.particle_spacing=0.004",
+            "--set",
+            "sph.t_end=0.001",
+            "--set",
+            "sph.average_from=0",
+            "--out",
+            "Cargo.toml/x", // cannot be created: nothing is written
+        ];
+        v.extend_from_slice(extra);
+        v
+    };
+    fails(
+        &tiny(&["--threads", "0"]),
+        2,
+        &["--threads 0", "allowed --threads >= 1"],
+    );
+    fails(
+        &tiny(&["--t-end", "-1"]),
+        2,
+        &["--t-end -1", "allowed --t-end > 0"],
+    );
+    fails(
+        &tiny(&["--vtk-every", "-1"]),
+        2,
+        &["--vtk-every -1", "allowed --vtk-every > 0"],
+    );
+    let e = fails(&tiny(&["--init-scale", "-1"]), 2, &["sph.init_scale", "-1"]);
+    assert!(!e.contains("unexpected argument"), "{e}");
+}
+
+#[cfg(unix)]
+#[test]
+fn out_writes_through_symlinks_and_refuses_non_regular_files() {
+    let d = tmp("links");
+    std::fs::create_dir_all(d.join("real")).unwrap();
+    let target = d.join("real").join("profile.csv");
+    std::fs::write(&target, "old").unwrap();
+    let link = d.join("link.csv");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    ok(&["column", "-q", "--out", link.to_str().unwrap()]);
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    let text = std::fs::read_to_string(&target).unwrap();
+    assert!(text.starts_with("z"), "{text}");
+    // a FIFO and a directory are refused with exit 2 and left as they were
+    let fifo = d.join("fifo");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    fails(
+        &["column", "--out", fifo.to_str().unwrap()],
+        2,
+        &["a FIFO", "not a regular file"],
+    );
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::symlink_metadata(&fifo)
+        .unwrap()
+        .file_type()
+        .is_fifo());
+    fails(
+        &["column", "--out", d.join("real").to_str().unwrap()],
+        2,
+        &["a directory", "not a regular file"],
+    );
+    // an --out directory that is a file
+    fails(
+        &["spinup", "--out", target.to_str().unwrap()],
+        2,
+        &["not a directory"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_exits_130_and_prints_the_command_that_continues() {
+    let d = tmp("sigint");
+    let ds = d.to_str().unwrap();
+    let mut child = roughbed()
+        .args(sph_args(&["-q", "--out", ds]))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let ck = d.join("checkpoint.bin");
+    let t0 = Instant::now();
+    while !ck.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no checkpoint");
+        if let Some(st) = child.try_wait().unwrap() {
+            panic!("child exited ({st}) before a checkpoint");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    // SAFETY: sending SIGINT to our own child process.
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGINT);
+    }
+    let o = child.wait_with_output().unwrap();
+    let err = stderr(&o);
+    let s = json(&d.join("summary.json"));
+    if o.status.code() == Some(0) && s["interrupted"] == false {
+        // the run finished before the signal arrived: nothing to check
+        eprintln!("run ended before SIGINT; skipped");
+        let _ = std::fs::remove_dir_all(&d);
+        return;
+    }
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(err.contains("interrupted at t ="), "{err}");
+    let cmd = err
+        .lines()
+        .skip_while(|l| !l.contains("continue with:"))
+        .nth(1)
+        .expect("the continue command")
+        .trim()
+        .to_string();
+    assert!(
+        cmd.starts_with(&format!("roughbed sph --resume {ds}")),
+        "{cmd}"
+    );
+    let s = json(&d.join("summary.json"));
+    assert_eq!(s["interrupted"], true);
+    // the printed command, as printed, continues the run to its end
+    let words: Vec<&str> = cmd.split_whitespace().skip(1).collect();
+    let mut args = words.clone();
+    args.push("-q");
+    ok(&args);
+    let s = json(&d.join("summary.json"));
+    assert_eq!(s["interrupted"], false);
+    assert!((s["stats"]["t"].as_f64().unwrap() - 0.1).abs() < 1e-3);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+// ------------------------------------------------------------- messages
+
+#[test]
+fn case_file_errors_name_the_line_of_dotted_keys_and_search_every_section() {
+    let d = tmp("msg");
+    let f = write(&d, "dotted.toml", "name = \"x\"\n\nflow.depth = -0.1\n");
+    fails(
+        &["column", f.to_str().unwrap()],
+        2,
+        &["dotted.toml:3:", "flow.depth"],
+    );
+    let f = write(&d, "inline.toml", "name = \"x\"\nbed = { level = 1.0 }\n");
+    fails(&["column", f.to_str().unwrap()], 2, &["inline.toml:2:"]);
+    let f = write(&d, "wrong.toml", "[flow]\ngrain_diameter = 0.03\n");
+    fails(
+        &["column", f.to_str().unwrap()],
+        2,
+        &["wrong.toml:2:", "did you mean `bed.grain_diameter`"],
+    );
+    fails(
+        &["column", "--set", "depth=0.1"],
+        2,
+        &["did you mean `flow.depth`"],
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_case_without_a_name_is_named_after_its_file() {
+    let d = tmp("stem");
+    let f = write(&d, "my-reach.toml", "[flow]\ndepth = 0.1\n");
+    let (out, _) = ok(&["column", f.to_str().unwrap()]);
+    assert!(out.starts_with("roughbed column: my-reach — case file"), "{out}");
+    assert!(!out.contains("Paper case"), "{out}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn help_cites_docs_not_the_spec_or_issues() {
+    for cmd in [
+        "column", "spinup", "sph", "verify", "converge", "sweep", "cases",
+    ] {
+        let (out, _) = ok(&["help", cmd]);
+        for bad in ["SPEC", "issue "] {
+            assert!(!out.contains(bad), "`roughbed help {cmd}` cites {bad}: {out}");
+        }
+    }
+    let (out, _) = ok(&["help", "column"]);
+    assert!(out.contains("docs/"), "{out}");
+}
