@@ -1,4 +1,4 @@
-//! Fuzzing both solvers (issue 7): random valid and mutated cases go to the
+//! Fuzzing both solvers: random valid and mutated cases go to the
 //! column model (`column::solve_steady`, the inverse problems) and to very
 //! short SPH runs (`sph::run`, a few dozen steps, with checkpoint and VTK
 //! output). Every input must give either a result with no NaN in anything
@@ -76,7 +76,8 @@ fn all_finite(v: &[f64]) -> bool {
 
 // ---------------------------------------------------------------- column
 
-/// Numeric keys of the column model with their allowed range (SPEC §5) and
+/// Numeric keys of the column model with their allowed range (docs/physics.md,
+/// cases/kazemi2017.toml) and
 /// whether to sample them on a log scale.
 const COLUMN_KEYS: &[(&str, f64, f64, bool)] = &[
     ("flow.depth", 1e-3, 10.0, true),
@@ -205,6 +206,7 @@ fn column_solver_fuzz() {
     );
     let cases = [bundled("kazemi2017"), bundled("laminar")];
     let rejected = Cell::new(0usize);
+    let (solved, failed) = (Cell::new(0usize), Cell::new(0usize));
     fuzz(
         "column solver fuzz (mutated cases)",
         1000,
@@ -225,8 +227,12 @@ fn column_solver_fuzz() {
                 Ok(s) => {
                     check_steady(&s);
                     assert!(s.summary.q > 0.0, "{sets:?}: q = {}", s.summary.q);
+                    solved.set(solved.get() + 1);
                 }
-                Err(e) => clear(&e.to_string()),
+                Err(e) => {
+                    clear(&e.to_string());
+                    failed.set(failed.get() + 1);
+                }
             }
             // the inverse problems on a quarter of the inputs each
             let q = 10f64.powf(q_exp);
@@ -254,11 +260,31 @@ fn column_solver_fuzz() {
             );
         },
     );
+    let accepted = solved.get() + failed.get();
     println!(
-        "  ({} of them refused by the case validation)",
-        rejected.get()
+        "  ({} of them refused by the case validation; of the {accepted} accepted, {} solved, \
+         {} failed with a clear error)",
+        rejected.get(),
+        solved.get(),
+        failed.get()
+    );
+    // A solver that always fails must not pass: most mutated cases are valid
+    // and nearly all valid ones must solve (this seed: 538 accepted, all solved).
+    assert!(
+        accepted >= 300,
+        "only {accepted} of 1000 inputs accepted by the case validation"
+    );
+    assert!(
+        solved.get() as f64 >= MIN_COLUMN_SUCCESS * accepted as f64,
+        "only {} of {accepted} valid cases solved (minimum {:.0} %)",
+        solved.get(),
+        100.0 * MIN_COLUMN_SUCCESS
     );
 }
+
+/// Minimum share of the cases accepted by the validation that the column
+/// solver must solve.
+const MIN_COLUMN_SUCCESS: f64 = 0.9;
 
 // ---------------------------------------------------------------- SPH
 
@@ -531,4 +557,20 @@ fn sph_solver_fuzz() {
         errs.get(),
         refused.get()
     );
+    // a solver that always fails (or a case check that refuses everything)
+    // must not pass
+    let accepted = ok.get() + errs.get();
+    assert!(accepted >= 16, "only {accepted} of 64 inputs accepted");
+    assert!(
+        ok.get() as f64 >= MIN_SPH_SUCCESS * accepted as f64,
+        "only {} of {accepted} accepted SPH inputs ran (minimum {:.0} %)",
+        ok.get(),
+        100.0 * MIN_SPH_SUCCESS
+    );
 }
+
+/// Minimum share of the accepted SPH inputs that must run without an error
+/// (the rest may blow up with a clear message: the mutations include
+/// δ-SPH off, low sound speeds and the paper scheme with DBC walls; this
+/// seed: 30 of 43 ran).
+const MIN_SPH_SUCCESS: f64 = 0.5;

@@ -285,7 +285,11 @@ fn resume_into_another_directory_leaves_the_source_untouched() {
             "sph.cfl=0.15",
         ]),
         2,
-        &["written for a different case", "sph.cfl", "in the checkpoint"],
+        &[
+            "written for a different case",
+            "sph.cfl",
+            "in the checkpoint",
+        ],
     );
     assert!(!c.join("checkpoint.bin").exists());
     // --t-end not later than the checkpoint: refused, not a silent no-op
@@ -475,7 +479,10 @@ fn a_case_without_a_name_is_named_after_its_file() {
     let d = tmp("stem");
     let f = write(&d, "my-reach.toml", "[flow]\ndepth = 0.1\n");
     let (out, _) = ok(&["column", f.to_str().unwrap()]);
-    assert!(out.starts_with("roughbed column: my-reach — case file"), "{out}");
+    assert!(
+        out.starts_with("roughbed column: my-reach — case file"),
+        "{out}"
+    );
     assert!(!out.contains("Paper case"), "{out}");
     let _ = std::fs::remove_dir_all(&d);
 }
@@ -487,7 +494,10 @@ fn help_cites_docs_not_the_spec_or_issues() {
     ] {
         let (out, _) = ok(&["help", cmd]);
         for bad in ["SPEC", "issue "] {
-            assert!(!out.contains(bad), "`roughbed help {cmd}` cites {bad}: {out}");
+            assert!(
+                !out.contains(bad),
+                "`roughbed help {cmd}` cites {bad}: {out}"
+            );
         }
     }
     let (out, _) = ok(&["help", "column"]);

@@ -50,8 +50,8 @@ impl SphBars {
                 // `wide_msg` takes what the terminal width leaves (no line
                 // longer than the terminal); the bar itself is 20 wide
                 ProgressStyle::with_template("{prefix} [{bar:20}] {elapsed}/eta {eta} {wide_msg}")
-                .expect("valid template")
-                .progress_chars("=> "),
+                    .expect("valid template")
+                    .progress_chars("=> "),
             );
             b.set_prefix(label.to_string());
             b

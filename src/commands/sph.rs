@@ -213,8 +213,8 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         };
         if !same {
             let from = r.join(sph::checkpoint::FILE);
-            let bytes = std::fs::read(&from)
-                .with_context(|| format!("cannot read {}", from.display()))?;
+            let bytes =
+                std::fs::read(&from).with_context(|| format!("cannot read {}", from.display()))?;
             sph::checkpoint::decode(&case, &bytes, &from.display().to_string())?;
             write_file(&out.join(sph::checkpoint::FILE), &bytes)?;
         }
@@ -419,7 +419,10 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     if res.interrupted {
         // the checkpoint holds the case: --resume alone continues the run
-        let mut cmd = format!("roughbed sph --resume {}", shell_word(&out.to_string_lossy()));
+        let mut cmd = format!(
+            "roughbed sph --resume {}",
+            shell_word(&out.to_string_lossy())
+        );
         if let Some(t) = args.t_end {
             cmd.push_str(&format!(" --t-end {t}"));
         }

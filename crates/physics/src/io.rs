@@ -94,7 +94,10 @@ mod tests {
         let link = dir.join("link.csv");
         std::os::unix::fs::symlink("real/t.csv", &link).unwrap();
         atomic_write(&link, b"new").unwrap();
-        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
         assert_eq!(fs::read(&target).unwrap(), b"new");
         // a dangling link creates its target
         let dangling = dir.join("d.csv");
