@@ -1,4 +1,4 @@
-//! Column-model benchmarks (issue 2):
+//! Column-model benchmarks (docs/performance.md):
 //! * `column/steady_uniform/{200,2000,20000}`: the paper case on N uniform
 //!   cells, the whole Newton solve from the solver's own start;
 //! * `column/design_default`: the paper case on its default grid;

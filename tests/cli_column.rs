@@ -1,5 +1,5 @@
 //! `roughbed column`, `spinup` and `cases` through the real binary: the CLI
-//! contract of SPEC §6 and issue 2 (JSON keys, CSV header, exit codes, one
+//! contract of docs/usage.md §1 (JSON keys, CSV header, exit codes, one
 //! clear message naming the key and the allowed range, never a panic).
 
 use std::process::{Command, Output};

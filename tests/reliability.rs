@@ -1,4 +1,4 @@
-//! Reliability of the real `roughbed` binary (issue 7): a run killed with
+//! Reliability of the real `roughbed` binary (docs/usage.md §2.3, §5): a run killed with
 //! SIGKILL and resumed from its last checkpoint ends with the same averages
 //! as an uninterrupted run; bad checkpoints are refused; numerical faults
 //! (SPH blow-up, Newton failure, spin-up not steady) exit 3 with what
@@ -163,7 +163,7 @@ fn sigkill_and_resume_gives_the_same_averages() {
 
     // the history too, except the `dt_s` diagnostic (column 5) of the row sampled right
     // at the resume point: a resumed solver has not taken a step yet and
-    // records dt = 0 there (dt is not in the checkpoint; reported, issue 7)
+    // records dt = 0 there (dt is not in the checkpoint)
     let (ha, hb) = (read(&a.join("history.csv")), read(&b.join("history.csv")));
     let (ra, rb): (Vec<&str>, Vec<&str>) = (ha.lines().collect(), hb.lines().collect());
     assert_eq!(ra.len(), rb.len(), "history rows");

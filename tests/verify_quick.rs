@@ -1,4 +1,4 @@
-//! SPH verification in CI (issues 5 and 6): the quick cross-check of the
+//! SPH verification in CI (docs/validation.md): the quick cross-check of the
 //! paper case at d_p = 4 mm, run through the real binary (`roughbed verify
 //! --quick`, the README's main job) plus one extra start and one broken
 //! configuration through the harness library.

@@ -1,4 +1,4 @@
-//! `roughbed converge`: refinement study (SPEC §4, §6).
+//! `roughbed converge`: refinement study (docs/validation.md, docs/usage.md §3.1).
 
 use std::path::PathBuf;
 
@@ -210,7 +210,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
 }
 
-/// The targets of issue 5 for the default scheme, reported (not gating):
+/// The targets of docs/validation.md §1 for the default scheme, reported (not gating):
 /// E_u ≤ 0.05 at 4 mm and ≤ 0.03 at 2 mm, pressure-pair share of mid-depth
 /// shear ≤ 10 % at 2 mm, plane-flux total within 5 % of ρgS0(H − z), and a
 /// cost per physical second at most 2× the `paper` scheme's at the same d_p.

@@ -1,4 +1,4 @@
-//! `roughbed sweep`: closure benchmarking (SPEC §6).
+//! `roughbed sweep`: closure benchmarking (docs/usage.md §1.5).
 
 use std::path::PathBuf;
 

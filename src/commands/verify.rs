@@ -1,4 +1,4 @@
-//! `roughbed verify`: the main job (SPEC §4, §6).
+//! `roughbed verify`: the main job (docs/validation.md §1, docs/usage.md §3).
 
 use std::path::PathBuf;
 

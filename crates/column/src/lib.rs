@@ -1,5 +1,5 @@
 //! 1-D column model of steady and unsteady uniform open-channel flow over a
-//! rough bed (SPEC §2).
+//! rough bed (docs/column.md).
 //!
 //! ```text
 //! ∂u/∂t = ∂/∂z [ (ν0 + l² |∂u/∂z|) ∂u/∂z ] + g S0 − f_d(z) |u| u,   z_b < z < H

@@ -1,5 +1,5 @@
 //! Steady uniform flow: the Newton solve, the per-node profile and the
-//! design summary (SPEC §2).
+//! design summary (docs/column.md).
 //!
 //! Entry point: [`solve_steady`].
 
@@ -194,7 +194,7 @@ pub struct LogLaw {
     pub rms: f64,
 }
 
-/// Bulk (design) outputs. JSON keys per SPEC §6.
+/// Bulk (design) outputs. JSON keys: docs/usage.md §1.2.
 ///
 /// "Hydraulic depth" h = H − max(z_b, 0): the flow depth above the datum
 /// z = 0 (or above the bed if the bed is above the datum). `U` is the mean
@@ -274,7 +274,7 @@ impl Steady {
     }
 }
 
-/// Solve the steady column (SPEC §2) on the case's own grid.
+/// Solve the steady column (docs/column.md) on the case's own grid.
 pub fn solve_steady(case: &Case) -> Result<Steady, ColumnError> {
     solve_steady_on(case, Grid::for_case(case))
 }

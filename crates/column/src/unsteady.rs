@@ -143,7 +143,7 @@ impl Spinup {
     }
 }
 
-/// Spin-up of the case from `start` to the steady state (SPEC §2).
+/// Spin-up of the case from `start` to the steady state (docs/column.md).
 pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, ColumnError> {
     check(
         "theta",

@@ -1,5 +1,5 @@
 //! Verification of the column model against analytic solutions and grid
-//! refinement (SPEC §2 "checks it must pass"). The numbers in
+//! refinement (docs/column.md §5). The numbers in
 //! `docs/column.md` come from `cargo run --release -p roughbed-column
 //! --example verification`, which runs the same studies.
 
@@ -136,7 +136,7 @@ fn turbulent_discharge_grid_convergence() {
 }
 
 /// The default grid gives q within 0.1 % of a 20 000-cell uniform solution
-/// (issue 2, design_default bench).
+/// (the design_default bench).
 #[test]
 fn default_grid_within_a_tenth_of_a_percent() {
     let case = Case::paper();

@@ -1,6 +1,6 @@
 //! Case definition: parsing, `--set` overrides and validation.
 //!
-//! A case file (`cases/*.toml`, SPEC §5) may give any subset of the keys of
+//! A case file (`cases/*.toml`; every key with its unit in cases/kazemi2017.toml) may give any subset of the keys of
 //! the embedded paper case [`PAPER_CASE_TOML`]; the others take the paper
 //! values. Unknown keys are errors (with the nearest valid key suggested),
 //! every value is type- and range-checked, and consistency between keys is

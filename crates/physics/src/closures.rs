@@ -1,4 +1,4 @@
-//! Turbulence closures, bed drag and the linear shear law (SPEC §1).
+//! Turbulence closures, bed drag and the linear shear law (docs/physics.md §2–4).
 //!
 //! Both solvers call these functions; nothing here knows about grids or
 //! particles.

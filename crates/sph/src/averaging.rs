@@ -1,5 +1,5 @@
-//! Time averaging in horizontal bins (SPEC §3, issue 4 §5) and the
-//! plane-flux accumulators (issue 4 §6).
+//! Time averaging in horizontal bins (docs/sph.md §5) and the
+//! plane-flux accumulators (docs/sph.md §6).
 //!
 //! ```text
 //! bins k = 0..n_b of width d_p from z_b (the last one ends at H); every

@@ -6,7 +6,7 @@
 //! Re = 5): at S0 = 5e-4 the physical shear stress (0.05 Pa at the bed) is
 //! 5e-4 of the hydrostatic pressure and the pressure-pair (numerical) stress
 //! of the particle arrangement dominates — q then advances in stick-slip
-//! jumps (the mechanism of issue 5, shown here at low Reynolds number).
+//! jumps (the mechanism of docs/validation.md §2, shown here at low Reynolds number).
 
 use physics::Case;
 

@@ -1,4 +1,4 @@
-//! The cross-check harness (SPEC §4): run the 1-D column model and the SPH
+//! The cross-check harness (docs/validation.md §1): run the 1-D column model and the SPH
 //! model of the same case, time-average the SPH flow and measure how far it
 //! is from the 1-D reference and the linear shear law.
 //!
@@ -78,7 +78,7 @@ fn write(path: &Path, text: &str) -> Result<(), HarnessError> {
 }
 
 /// Overrides that select the paper's plain SPH formulation: cubic spline,
-/// h = 1.3 d_p, symmetric pressure gradient, no shifting (SPEC §3).
+/// h = 1.3 d_p, symmetric pressure gradient, no shifting (docs/sph.md, docs/validation.md §2).
 pub const PAPER_SCHEME: &[&str] = &[
     "sph.kernel=cubic",
     "sph.smoothing_ratio=1.3",
@@ -432,7 +432,7 @@ pub fn sample_heights(p: &sph::BinProfile) -> Vec<f64> {
         .collect()
 }
 
-/// Metrics of an SPH output (SPEC §4).
+/// Metrics of an SPH output (docs/validation.md §1).
 pub fn measure(
     case: &Case,
     reference: &Reference,
@@ -567,7 +567,7 @@ pub fn timing(case: &Case, reference: &Reference) -> (f64, f64) {
     (average_from, average_from + window)
 }
 
-/// The main job (SPEC §4, §6): 1-D reference, SPH with the mixing-length
+/// The main job (docs/validation.md §1, docs/usage.md §3): 1-D reference, SPH with the mixing-length
 /// closure (default scheme), the paper's plain scheme, and SPS, all for
 /// the same physical time; report and figures in `opts.out_dir`.
 pub fn verify(
@@ -679,7 +679,7 @@ pub fn checks(case: &Case, m: &RunMetrics) -> Vec<Check> {
             v.steadiness,
         )
         .with_detail("a flow still accelerating or decaying is not converged"),
-        Check::at_most("E_u target (SPEC §4)", m.e_u, target_u).target(),
+        Check::at_most("E_u target (docs/validation.md §1)", m.e_u, target_u).target(),
         Check::at_most(
             "pressure-pair share of mid-depth shear (target at 2 mm)",
             m.pressure_share_mid,

@@ -1,5 +1,5 @@
 //! Cross-check harness of roughbed: compares the 1-D column model with the
-//! 2-D SPH model and with the linear shear law (SPEC §4).
+//! 2-D SPH model and with the linear shear law (docs/validation.md §1).
 //!
 //! * [`harness`] — runs the solvers: [`harness::verify`] (the main job),
 //!   [`harness::converge`], [`harness::sweep`], [`harness::cross_check`];

@@ -1,4 +1,4 @@
-//! Error norms, observed orders and steadiness of the cross-check (SPEC §4).
+//! Error norms, observed orders and steadiness of the cross-check (docs/validation.md §1).
 //!
 //! Entry points:
 //! * [`relative_l2`] — ‖a − b‖₂ / ‖b‖₂ of two equal-length slices;
@@ -232,7 +232,7 @@ pub fn e_u(
 /// * `depth` — H (m); `h` — SPH smoothing length (m).
 ///
 /// Use it for the total stress and for the modelled turbulent stress
-/// separately (SPEC §4).
+/// separately (docs/validation.md §1).
 pub fn e_tau(
     z: &[f64],
     tau_sph: &[f64],

@@ -1,4 +1,4 @@
-//! SVG figures of the cross-check, drawn with `plotters` (SPEC §6, issue 6).
+//! SVG figures of the cross-check, drawn with `plotters` (docs/usage.md §3).
 //!
 //! Every function returns the SVG document as a `String`; [`save_svg`] writes
 //! it atomically (`physics::io::atomic_write`). Inputs are plain vectors:

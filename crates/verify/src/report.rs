@@ -12,7 +12,7 @@
 //!
 //! A [`Check`] is either a *gate* (a failure fails the run: CI bounds from the
 //! case file) or a *target* (reported with pass/miss, never fails the run:
-//! the SPEC §4 targets).
+//! the targets of docs/validation.md §1).
 
 use std::fmt;
 use std::path::Path;
