@@ -198,7 +198,23 @@ fn steadiness_is_not_judged_on_short_windows_and_nothing_averaged_says_so() {
     assert_eq!(s["steadiness"], "nothing averaged");
     assert!(s["steady"].is_null() && s["q_mean"].is_null());
     // a 0.04 s window at q = 0.7 q_1d: trend small, but far too short to judge
-    let (out, _) = ok(&sph_args(&["--resume", ds, "--t-end", "0.06"]));
+    let (out, _) = ok(&sph_args(&[
+        "--resume",
+        ds,
+        "--t-end",
+        "0.06",
+        "--vtk-every",
+        "0.02",
+    ]));
+    // the ParaView collection lists every snapshot with its time
+    let pvd = std::fs::read_to_string(d.join("vtk").join("particles.pvd")).unwrap();
+    let n = std::fs::read_dir(d.join("vtk")).unwrap().count() - 1;
+    assert!(n >= 2, "{n} snapshots");
+    assert_eq!(pvd.matches("<DataSet timestep=").count(), n, "{pvd}");
+    assert!(
+        pvd.contains("timestep=\"0.02") && pvd.contains("particles_00001.vtk"),
+        "{pvd}"
+    );
     assert!(out.contains("steadiness not judged"), "{out}");
     assert!(!out.contains("(steady)"), "{out}");
     let s = json(&d.join("summary.json"));

@@ -28,7 +28,8 @@ z, z_mean, u, w, rho, p, tau_model, tau_visc, tau_reynolds, tau_total, drag,
 u_rms, w_rms, samples; SI units in the header), planeflux.csv (x-momentum flux
 through horizontal planes by pair-force kind), history.csv (q, kinetic
 energy, max|u|, density spread, dt), windows.csv (<u> per bin per time
-window), summary.json, checkpoint.bin and vtk/particles_*.vtk.
+window), summary.json, checkpoint.bin and vtk/particles_*.vtk with
+vtk/particles.pvd (the snapshots with their physical times, for ParaView).
 Steadiness is judged only over an averaging window of at least half the
 relaxation time of the flow (docs/usage.md §2.1), otherwise \"not judged\".
 Exit code 2 on bad input or a refused checkpoint, 3 on a blow-up, 130 when
@@ -300,6 +301,9 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         }
     }
     write_file(&out.join("windows.csv"), w.as_bytes())?;
+    if out.join("vtk").is_dir() {
+        write_pvd(&out.join("vtk"))?;
+    }
     // steadiness: judged only over a long enough window (docs/usage.md §2.1)
     let avg: Vec<f64> = res
         .history
@@ -452,4 +456,41 @@ fn shell_word(s: &str) -> String {
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
     }
+}
+
+/// `vtk/particles.pvd`: a ParaView collection of every snapshot in `dir`
+/// with its physical time (read from the snapshot's title line), so that
+/// ParaView's time axis is in seconds, also across resumed runs.
+fn write_pvd(dir: &std::path::Path) -> anyhow::Result<()> {
+    let mut snaps: Vec<(f64, String)> = Vec::new();
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !(name.starts_with("particles_") && name.ends_with(".vtk")) {
+            continue;
+        }
+        let Ok(text) = std::fs::read_to_string(e.path()) else {
+            continue;
+        };
+        let t = text
+            .lines()
+            .nth(1)
+            .and_then(|l| l.strip_prefix("roughbed sph t = "))
+            .and_then(|l| l.trim_end_matches(" s").trim().parse::<f64>().ok());
+        if let Some(t) = t {
+            snaps.push((t, name));
+        }
+    }
+    snaps.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+    let mut x = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n",
+    );
+    for (t, name) in &snaps {
+        x.push_str(&format!(
+            "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{name}\"/>\n"
+        ));
+    }
+    x.push_str("  </Collection>\n</VTKFile>\n");
+    write_file(&dir.join("particles.pvd"), x.as_bytes())
 }

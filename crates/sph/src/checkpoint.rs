@@ -480,3 +480,77 @@ pub fn read(dir: &Path, case: &Case) -> Result<Snapshot, SphError> {
     })?;
     decode(case, &bytes, &path.display().to_string())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn snapshot(case: &Case) -> Snapshot {
+        let bins = BinAccumulator::new(case.bed.level, case.flow.depth, case.sph.particle_spacing);
+        let planes = PlaneAccumulator::new(&bins);
+        Snapshot {
+            t: 0.5,
+            step: 7,
+            k_sample: 3,
+            dt: 1e-4,
+            parts: Particles {
+                x: vec![0.1, 0.2],
+                z: vec![0.0, 0.01],
+                u: vec![0.2, 0.3],
+                w: vec![0.0, 0.0],
+                rho: vec![1000.0, 1000.1],
+                mass: vec![0.016, 0.016],
+                kind: vec![Kind::Fluid, Kind::Wall],
+                id: vec![0, 1],
+            },
+            bins,
+            windows: WindowAccumulator::new(0.0, 1.0),
+            planes,
+            history: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn version_1_files_are_still_read() {
+        let case = Case::paper();
+        let s = snapshot(&case);
+        let v2 = encode(&case, &s);
+        let tl = u64::from_le_bytes(v2[20..28].try_into().unwrap()) as usize;
+        let payload = &v2[36 + tl..v2.len() - 8];
+        let mut v1 = Vec::new();
+        v1.extend_from_slice(MAGIC);
+        v1.extend_from_slice(&1u32.to_le_bytes());
+        v1.extend_from_slice(&v2[12..20]);
+        v1.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        v1.extend_from_slice(payload);
+        v1.extend_from_slice(&fnv(payload).to_le_bytes());
+        assert_eq!(decode(&case, &v1, "v1").unwrap(), s);
+        assert_eq!(decode(&case, &v2, "v2").unwrap(), s);
+    }
+
+    #[test]
+    fn a_mismatch_names_the_keys_and_info_gives_case_and_time() {
+        let case = Case::paper();
+        let v2 = encode(&case, &snapshot(&case));
+        let other = case
+            .with_overrides(&["sph.cfl=0.15", "flow.slope=0.003", "sph.t_end=99"])
+            .unwrap();
+        let m = decode(&other, &v2, "ck").unwrap_err().to_string();
+        assert!(
+            m.contains("sph.cfl = 0.2 in the checkpoint, 0.15 now"),
+            "{m}"
+        );
+        assert!(
+            m.contains("flow.slope = 0.004 in the checkpoint, 0.003 now"),
+            "{m}"
+        );
+        assert!(!m.contains("t_end"), "{m}");
+        let dir = std::env::temp_dir().join(format!("roughbed-ck-info-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(FILE), &v2).unwrap();
+        let i = info(&dir).unwrap();
+        assert_eq!((i.t, i.step), (0.5, 7));
+        assert_eq!(i.case.unwrap(), case);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
