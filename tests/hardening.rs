@@ -355,6 +355,20 @@ fn threads_zero_and_negative_values_get_range_messages() {
     );
     let e = fails(&tiny(&["--init-scale", "-1"]), 2, &["sph.init_scale", "-1"]);
     assert!(!e.contains("unexpected argument"), "{e}");
+    // the SPH studies: the same messages (an --out that cannot be created
+    // keeps a regression from running)
+    for cmd in ["verify", "converge", "sweep"] {
+        fails(
+            &[cmd, "--threads", "0", "--out", "Cargo.toml/x"],
+            2,
+            &["--threads 0", "allowed --threads >= 1"],
+        );
+        fails(
+            &[cmd, "--start-scale", "-1", "--out", "Cargo.toml/x"],
+            2,
+            &["--start-scale -1", "allowed 0 <= --start-scale <= 3"],
+        );
+    }
 }
 
 #[cfg(unix)]

@@ -32,7 +32,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',', default_values_t = vec!["default".to_string()])]
     pub schemes: Vec<String>,
     /// Start scale of the SPH runs (× the steady 1-D profile).
-    #[arg(long, default_value_t = 0.85)]
+    #[arg(long, default_value_t = 0.85, allow_negative_numbers = true)]
     pub start_scale: f64,
     /// Output directory (default out/converge-<case>).
     #[arg(long, value_name = "DIR")]
@@ -65,6 +65,8 @@ fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
 }
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    super::check_threads(args.threads)?;
+    super::check_start_scale(args.start_scale)?;
     let case = args.case.load_for_sph()?;
     super::warn_sph_settings(&case, v);
     if args.spacings.is_empty() || args.spacings.iter().any(|d| !(d.is_finite() && *d > 0.0)) {

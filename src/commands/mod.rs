@@ -208,6 +208,17 @@ pub fn check_threads(threads: Option<usize>) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--start-scale S` of the SPH studies: 0 <= S <= 3 (× the 1-D profile).
+pub fn check_start_scale(s: f64) -> anyhow::Result<()> {
+    if !(s.is_finite() && (0.0..=3.0).contains(&s)) {
+        return Err(InputError(format!(
+            "--start-scale {s}: out of range: allowed 0 <= --start-scale <= 3 (x the steady 1-D profile)"
+        ))
+        .into());
+    }
+    Ok(())
+}
+
 /// Relaxation time of the steady flow (s): the e-folding time of a small
 /// discharge perturbation, U_column / (2 g S0) for a quadratic (turbulent)
 /// bed friction law and U_column / (g S0) for a laminar one (linear law).

@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long)]
     pub sph: bool,
     /// Start scale of the SPH runs.
-    #[arg(long, default_value_t = 0.85)]
+    #[arg(long, default_value_t = 0.85, allow_negative_numbers = true)]
     pub start_scale: f64,
     /// Output directory (default out/sweep-<case>).
     #[arg(long, value_name = "DIR")]
@@ -47,6 +47,8 @@ fn num(v: Option<f64>, p: usize) -> String {
 }
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    super::check_threads(args.threads)?;
+    super::check_start_scale(args.start_scale)?;
     let case = args.case.load()?;
     if args
         .smagorinsky

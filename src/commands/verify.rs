@@ -25,7 +25,12 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Start the SPH runs from this multiple of the steady 1-D profile.
-    #[arg(long, default_value_t = 0.85, value_name = "S")]
+    #[arg(
+        long,
+        default_value_t = 0.85,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
     pub start_scale: f64,
     /// Skip the paper-scheme run.
     #[arg(long)]
@@ -40,15 +45,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    super::check_threads(args.threads)?;
+    super::check_start_scale(args.start_scale)?;
     let case = args.case.load_for_sph()?;
     super::warn_sph_settings(&case, v);
-    if !(args.start_scale.is_finite() && (0.0..=3.0).contains(&args.start_scale)) {
-        return Err(super::InputError(format!(
-            "--start-scale = {}: allowed 0 <= S <= 3",
-            args.start_scale
-        ))
-        .into());
-    }
     let dir = out_dir(args.out.as_deref(), "verify", &case)?;
     let opts = verify::harness::VerifyOptions {
         quick: args.quick,
