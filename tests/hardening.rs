@@ -223,6 +223,30 @@ fn steadiness_is_not_judged_on_short_windows_and_nothing_averaged_says_so() {
     let m = s["min_steadiness_window"].as_f64().unwrap();
     assert!((1.5..2.5).contains(&m), "min window {m} s");
     assert_eq!(s["units"]["q_mean"], "m^2/s");
+    // the verify report says the same about a short window
+    let v = d.join("verify");
+    let o = run(&[
+        "verify",
+        "-q",
+        "--quick",
+        "--start-scale",
+        "1",
+        "--set",
+        "sph.average_from=0.02",
+        "--set",
+        "sph.t_end=0.05",
+        "--set",
+        "sph.sample_every=0.002",
+        "--no-paper",
+        "--no-sps",
+        "--threads",
+        "1",
+        "--out",
+        v.to_str().unwrap(),
+    ]);
+    assert!(matches!(o.status.code(), Some(0 | 4)), "{}", stderr(&o));
+    let report = std::fs::read_to_string(v.join("report.md")).unwrap();
+    assert!(report.contains("not judged (window too short)"), "{report}");
     // no window ends after the run
     let t_run = s["stats"]["t"].as_f64().unwrap();
     let w = std::fs::read_to_string(d.join("windows.csv")).unwrap();

@@ -219,18 +219,9 @@ pub fn check_start_scale(s: f64) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Relaxation time of the steady flow (s): the e-folding time of a small
-/// discharge perturbation, U_column / (2 g S0) for a quadratic (turbulent)
-/// bed friction law and U_column / (g S0) for a laminar one (linear law).
-/// The spin-up from 0.7 x the paper case's profile takes ln(30) times this
-/// to come within 1 % (docs/usage.md §1.6).
+/// Relaxation time of the steady flow (s), [`::column::relaxation_time`].
 pub fn relaxation_time(case: &Case, s: &::column::Summary) -> f64 {
-    let t = s.u_mean_column / (case.flow.gravity * case.flow.slope);
-    if case.turbulence.model == physics::TurbulenceModel::Laminar {
-        t
-    } else {
-        0.5 * t
-    }
+    ::column::relaxation_time(case, s)
 }
 
 /// Warnings for a 1-D result outside the model's regime (docs/usage.md

@@ -113,14 +113,9 @@ const UNITS: Units = Units {
     nu_numerical_mid_depth: "m^2/s",
 };
 
-/// Shortest averaging window over which a discharge trend says anything:
-/// half the relaxation time T_r of the flow. A flow a relative δ from
-/// steady drifts by about δ W / T_r over a window W, so at W = T_r / 2 a
-/// flow within 2 x `verify.steadiness` of its steady state can pass the
-/// trend test, and in a shorter window a flow still far from steady would
-/// be called steady. At least 10 samples are needed as well
-/// (docs/usage.md §2.1).
-const MIN_WINDOW_RELAXATION_FRACTION: f64 = 0.5;
+/// Steadiness is judged over a window of at least
+/// [`column::min_steadiness_window`] (half the relaxation time of the flow)
+/// and at least this many samples (docs/usage.md §2.1).
 const MIN_WINDOW_SAMPLES: usize = 10;
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
@@ -317,7 +312,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     };
     let min_window = steady
         .as_ref()
-        .map(|s| MIN_WINDOW_RELAXATION_FRACTION * super::relaxation_time(&case, &s.summary))
+        .map(|s| column::min_steadiness_window(&case, &s.summary))
         .filter(|t| t.is_finite());
     let averaged = avg.len() >= 3 && res.q_mean.is_finite();
     let judged = averaged

@@ -46,6 +46,9 @@ pub use grid::Grid;
 pub use inverse::{normal_depth, slope_for};
 pub use newton::NewtonReport;
 pub use rating::{rating_curve, rating_for_discharges, PointError, RatingPoint, Spacing};
-pub use steady::{solve_steady, solve_steady_on, LogLaw, Profile, Steady, Summary};
+pub use steady::{
+    min_steadiness_window, relaxation_time, solve_steady, solve_steady_on, LogLaw, Profile, Steady,
+    Summary,
+};
 pub use system::System;
 pub use unsteady::{spinup, HistoryPoint, Spinup, SpinupOptions, Start};

@@ -274,6 +274,29 @@ impl Steady {
     }
 }
 
+/// Relaxation time of the steady flow (s): the e-folding time of a small
+/// discharge perturbation, U_column / (2 g S0) for a bed friction quadratic
+/// in U (the turbulent closures) and U_column / (g S0) for a linear one
+/// (laminar). The spin-up of the paper case from 0.7 × its profile to 1 %
+/// takes ln(30) times this (docs/usage.md §1.6).
+pub fn relaxation_time(case: &Case, s: &Summary) -> f64 {
+    let t = s.u_mean_column / (case.flow.gravity * case.flow.slope);
+    if case.turbulence.model == physics::TurbulenceModel::Laminar {
+        t
+    } else {
+        0.5 * t
+    }
+}
+
+/// Shortest averaging window (s) over which a discharge trend can judge
+/// steadiness: half the relaxation time. A flow a relative δ from steady
+/// drifts by about δ W / T_r over a window W, so over W = T_r / 2 a flow
+/// within twice the steadiness tolerance can pass the trend test, and over
+/// a shorter one a flow far from steady would (docs/usage.md §2.1).
+pub fn min_steadiness_window(case: &Case, s: &Summary) -> f64 {
+    0.5 * relaxation_time(case, s)
+}
+
 /// Solve the steady column (docs/column.md) on the case's own grid.
 pub fn solve_steady(case: &Case) -> Result<Steady, ColumnError> {
     solve_steady_on(case, Grid::for_case(case))

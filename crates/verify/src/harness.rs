@@ -166,6 +166,9 @@ pub struct RunMetrics {
     pub trend: f64,
     /// |trend| below `verify.steadiness`.
     pub steady: bool,
+    /// The averaging window was long enough to judge steadiness: at least
+    /// `column::min_steadiness_window` and 10 samples (docs/usage.md §2.1).
+    pub steadiness_judged: bool,
     /// Bins used by E_u.
     pub bins: usize,
 }
@@ -516,6 +519,20 @@ pub fn measure(
         q_ratio: out.q_mean / reference.steady.summary.q,
         trend: out.trend,
         steady: out.steady,
+        steadiness_judged: {
+            let t: Vec<f64> = out
+                .history
+                .iter()
+                .filter(|h| h.t >= case.sph.average_from)
+                .map(|h| h.t)
+                .collect();
+            let window = match (t.first(), t.last()) {
+                (Some(a), Some(b)) => b - a,
+                _ => 0.0,
+            };
+            t.len() >= 10
+                && window >= column::min_steadiness_window(case, &reference.steady.summary)
+        },
         bins: e_u.bins,
     })
 }
@@ -767,7 +784,13 @@ fn build_report(
                 f4(m.e_tau_model),
                 f4(m.q_ratio),
                 sci(m.trend),
-                if m.steady { "yes".into() } else { "no".into() },
+                if !m.steadiness_judged {
+                    "not judged (window too short)".into()
+                } else if m.steady {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
                 f4(m.pressure_share_mid),
                 sci(m.nu_numerical_mid),
                 sci(m.nu_t_mid),
