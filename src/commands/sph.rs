@@ -406,6 +406,12 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
                 100.0 * share,
                 nu_num
             );
+        } else if res.interrupted {
+            println!(
+                "nothing averaged yet: the run was stopped at t = {t_run:.3} s, before 3 samples \
+                 after sph.average_from = {} s",
+                case.sph.average_from
+            );
         } else {
             println!(
                 "nothing averaged: the run ended at t = {t_run:.3} s, before 3 samples after \
