@@ -73,14 +73,13 @@ fn words(line: &str) -> Vec<String> {
 }
 
 fn quick(args: &[String], expected: &[String]) -> bool {
-    let errors_only = expected
-        .iter()
-        .find(|l| !l.trim().is_empty())
-        .is_some_and(|l| l.starts_with("error:"));
+    // a documented failure ends early (bad input, a blow-up in a few steps)
+    let errors_only = expected.iter().any(|l| l.starts_with("error:"));
     match args.first().map(String::as_str) {
         Some("column" | "cases" | "spinup") => true,
         Some("sweep") => !args.iter().any(|a| a == "--sph"),
-        _ => errors_only,
+        Some("sph") => errors_only,
+        _ => false, // verify, converge: minutes of SPH
     }
 }
 
@@ -147,27 +146,30 @@ fn usage_md_outputs_match_the_program() {
             .current_dir(&dir)
             .output()
             .unwrap();
-        let printed = format!(
-            "{}{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
+        let (so, se) = (
+            String::from_utf8_lossy(&o.stdout).into_owned(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
         );
-        let got: Vec<&str> = printed.lines().map(str::trim_end).collect();
-        let mut at = 0;
+        let printed = format!("{se}{so}");
+        // stderr and stdout are matched each in its own order
+        let streams: [Vec<&str>; 2] = [
+            se.lines().map(str::trim_end).collect(),
+            so.lines().map(str::trim_end).collect(),
+        ];
+        let mut at = [0usize; 2];
         for want in &out.lines {
             let want = want.trim_end();
             if want.trim().is_empty() || want.trim() == "..." {
                 continue;
             }
-            let hit = match want.split_once("...") {
-                Some((prefix, _)) => {
-                    let p = prefix.trim_end();
-                    got[at..].iter().position(|g| g.starts_with(p))
-                }
-                None => got[at..].iter().position(|g| *g == want),
+            let matches = |g: &&str| match want.split_once("...") {
+                Some((prefix, _)) => g.starts_with(prefix.trim_end()),
+                None => *g == want,
             };
+            let hit =
+                (0..2).find_map(|i| streams[i][at[i]..].iter().position(matches).map(|k| (i, k)));
             match hit {
-                Some(k) => at += k + 1,
+                Some((i, k)) => at[i] += k + 1,
                 None => {
                     failures.push(format!(
                         "docs/usage.md line {}: `{line}` no longer prints\n  {want}\nit prints:\n{printed}",
