@@ -1,5 +1,5 @@
 //! 2-D weakly compressible SPH solver for open-channel flow over a rough bed
-//! (SPEC §3). Entry point: [`run`].
+//! (docs/sph.md). Entry point: [`run`].
 //!
 //! Modules (salva / DualSPHysics-like stages):
 //! * [`particles`]: structure-of-arrays storage, one `permute`, the initial lattice;
@@ -256,7 +256,7 @@ impl Loop {
     }
 }
 
-/// Run the SPH model of `case` (SPEC §3) and return the averaged profiles,
+/// Run the SPH model of `case` (docs/sph.md) and return the averaged profiles,
 /// plane flux, history and statistics.
 pub fn run(
     case: &Case,

@@ -1,6 +1,6 @@
 //! Structure-of-arrays particle storage and the initial lattice.
 //!
-//! Entry points: [`Particles::lattice`] builds the initial state (SPEC §3),
+//! Entry points: [`Particles::lattice`] builds the initial state (docs/sph.md),
 //! [`Particles::permute`] reorders every array at once (cell sort).
 
 use physics::Case;
@@ -80,7 +80,7 @@ impl Particles {
         self.x.is_empty()
     }
 
-    /// Initial state (SPEC §3): fluid on the lattice from z_b to H at
+    /// Initial state (docs/sph.md): fluid on the lattice from z_b to H at
     /// hydrostatic density ρ = ρ0 + ρ0 g (H − z)/c0² (the EOS inverted),
     /// velocity `u0(z)`, mass ρ d_p d_z; `wall_layers` rows of wall particles
     /// at z_b − (k + ½) d_p, hydrostatic density (used by DBC), mass ρ d_p².

@@ -1,7 +1,7 @@
 //! The solver state and one Monaghan predictor–corrector step.
 //!
 //! ```text
-//! step n → n+1 (SPEC §3):
+//! step n → n+1 (docs/sph.md):
 //!   cell sort + permute;  R^n = rates(φ^n);  dt = limits(φ^n, R^n)
 //!   predictor  φ^{n+½} = φ^n + dt/2 R(φ^n)
 //!   corrector  φ^{n+½} = φ^n + dt/2 R(φ^{n+½})
