@@ -14,7 +14,7 @@ use physics::Case;
 use serde::Serialize;
 
 use crate::error::ColumnError;
-use crate::inverse::brent;
+use crate::inverse::{brent, positive};
 use crate::rating::{check_depth, rating_curve};
 use crate::steady::solve_steady;
 
@@ -195,18 +195,6 @@ pub struct Calibration {
     pub rms_relative: f64,
     /// Steady column solves spent.
     pub solves: usize,
-}
-
-fn positive(name: &'static str, v: f64, unit: &str) -> Result<(), ColumnError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(ColumnError::InvalidArgument {
-            name,
-            value: v,
-            allowed: format!("must be a finite number > 0 ({unit})"),
-        })
-    }
 }
 
 /// Check a gauging depth against the case rules that do not involve the

@@ -88,7 +88,7 @@ pub fn brent<E>(
     Ok(b)
 }
 
-fn positive(name: &'static str, v: f64, unit: &str) -> Result<(), ColumnError> {
+pub(crate) fn positive(name: &'static str, v: f64, unit: &str) -> Result<(), ColumnError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {

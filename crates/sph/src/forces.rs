@@ -421,9 +421,6 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
     ] {
         padded(v, n, 0.0);
     }
-    for v in f.ts.iter_mut() {
-        padded(v, n, 0.0);
-    }
     padded(&mut f.rho, n, prm.rho0);
     padded(&mut f.inv_rho, n, 1.0 / prm.rho0);
     // fluid (and DBC walls): EOS pressure and own state; Adami walls: below
@@ -535,9 +532,7 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
             };
         });
     f.a = out;
-    for (v, pad) in f.l.iter_mut().zip([1.0, 0.0, 1.0]) {
-        padded(v, n, pad);
-    }
+    // the padding of f.l and f.ts was set by `prepare`
     for a in 0..n {
         let l = if prm.kgc && pt.kind[a] == Kind::Fluid {
             invert_moment(f.a[a].moment)

@@ -40,12 +40,6 @@ pub trait Lanes: Copy + Send + Sync {
     fn and(self, a: Self::M, b: Self::M) -> Self::M;
     /// `if m { a } else { b }` per lane.
     fn select(self, m: Self::M, a: Self::V, b: Self::V) -> Self::V;
-    /// Lanes l with j + l < end.
-    fn below(self, j: usize, end: usize) -> Self::M {
-        let v = [0.0, 1.0, 2.0, 3.0];
-        let k = (end.saturating_sub(j)).min(LANES) as f64;
-        self.lt(self.load(&v), self.splat(k))
-    }
 }
 
 /// Portable lanes (any CPU).
@@ -223,12 +217,15 @@ mod tests {
         same!(div);
         same!(max);
         assert_eq!(bits(v.store(v.sqrt(v.load(&b)))), bits(p.sqrt(b)));
-        let m = v.and(v.lt(v.load(&a), v.load(&b)), v.below(0, 3));
-        let pm = p.and(p.lt(a, b), p.below(0, 3));
+        let first3 = [0.5, 1.5, 2.5, 3.5];
+        let m = v.and(
+            v.lt(v.load(&a), v.load(&b)),
+            v.lt(v.load(&first3), v.splat(3.0)),
+        );
+        let pm = p.and(p.lt(a, b), p.lt(first3, [3.0; 4]));
         assert_eq!(
             bits(v.store(v.select(m, v.load(&a), v.load(&b)))),
             bits(p.select(pm, a, b))
         );
-        assert_eq!(p.below(5, 7), [true, true, false, false]);
     }
 }
