@@ -11,44 +11,17 @@
 //! one thread) so the tests can run side by side on two cores.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn roughbed() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_roughbed"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn run(args: &[&str]) -> Output {
-    roughbed().args(args).output().expect("run roughbed")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+mod common;
+use common::{fails, roughbed, run, stderr, stdout};
 
 /// A fresh (absent) temporary directory.
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("roughbed-hard-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
-}
-
-/// `args` fail with exit code `code`, no panic, and stderr contains every needle.
-fn fails(args: &[&str], code: i32, needles: &[&str]) -> String {
-    let o = run(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(code), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: missing `{n}` in: {err}");
-    }
-    err
 }
 
 /// `args` succeed; returns (stdout, stderr).
