@@ -284,12 +284,12 @@ macro_rules! blocks {
             let sh = s.splat(if image { 0.0 } else { shift });
             let mut $j = start;
             // lane positions within the segment, against its length
-            let mut pos = s.load(&[0.0, 1.0, 2.0, 3.0]);
+            let mut pos = s.load(&IOTA);
             let len = s.splat((end - start) as f64);
             while $j < end {
                 let mut dx = s.sub(xa, s.add(s.load(lanes(xs, $j)), sh));
                 if image {
-                    dx = s.load(&s.store(dx).map(|d| min_image(d, period)));
+                    dx = min_image_lanes(s, dx, period);
                 }
                 let dz = s.sub(za, s.load(lanes(zs, $j)));
                 let r2 = s.add(s.mul(dx, dx), s.mul(dz, dz));
@@ -310,16 +310,28 @@ macro_rules! blocks {
     }};
 }
 
+/// Minimum image of x distances on the lanes: d − L where d > L/2, d + L
+/// where d < −L/2 (as [`Grid::dx`], lane by lane, with no call in the block
+/// loop so that its sums stay in registers).
 #[inline(always)]
-fn min_image(d: f64, period: f64) -> f64 {
-    if d > 0.5 * period {
-        d - period
-    } else if d < -0.5 * period {
-        d + period
-    } else {
-        d
-    }
+fn min_image_lanes<S: Lanes>(s: S, d: S::V, period: f64) -> S::V {
+    let (p, half) = (s.splat(period), s.splat(0.5 * period));
+    let above = s.gt(d, half);
+    let below = s.lt(d, s.sub(s.splat(0.0), half));
+    let d1 = s.select(above, s.sub(d, p), d);
+    s.select(below, s.add(d, p), d1)
 }
+
+/// Lane positions 0, 1, …, LANES − 1.
+const IOTA: [f64; LANES] = {
+    let mut v = [0.0; LANES];
+    let mut l = 0;
+    while l < LANES {
+        v[l] = l as f64;
+        l += 1;
+    }
+    v
+};
 
 /// Sum of the partial sums of one quantity, in a fixed order.
 #[inline(always)]
@@ -362,33 +374,44 @@ pub fn prepare(pt: &Particles, f: &mut Fields) {
     }
 }
 
-/// The AVX2 lanes, if this CPU has them (checked once).
+/// The vector lanes this CPU has, best first (checked once).
 #[cfg(target_arch = "x86_64")]
-fn avx2() -> Option<crate::lanes::Avx2> {
-    static HAS: std::sync::OnceLock<Option<crate::lanes::Avx2>> = std::sync::OnceLock::new();
-    *HAS.get_or_init(crate::lanes::Avx2::new)
+#[derive(Debug, Clone, Copy)]
+enum Vector {
+    /// AVX2 operations with AVX-512VL's 32 registers.
+    Wide(crate::lanes::Avx2),
+    Avx2(crate::lanes::Avx2),
+    None,
 }
 
-/// Use the portable lanes even where the CPU has AVX2 (tests compare the
-/// two).
-pub static PORTABLE_ONLY: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+#[cfg(target_arch = "x86_64")]
+fn vector() -> Vector {
+    static HAS: std::sync::OnceLock<Vector> = std::sync::OnceLock::new();
+    *HAS.get_or_init(|| match crate::lanes::Avx2::new() {
+        Some(v) if v.wide_registers() => Vector::Wide(v),
+        Some(v) => Vector::Avx2(v),
+        None => Vector::None,
+    })
+}
 
-/// `dispatch!(kernel_fn, avx2_fn, (args…))`: `kernel_fn(lanes, args…)` with
-/// the AVX2 lanes (through `avx2_fn`, compiled with AVX2 enabled) where the
-/// CPU has them, else with the portable lanes. Same bits either way.
+/// Which code the passes use: 0 = the best this CPU has, 1 = AVX2 with 16
+/// registers at most, 2 = portable only (tests compare them; same bits).
+pub static LANES_LIMIT: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// `dispatch!(kernel_fn, entry, (args…))`: `kernel_fn(lanes, args…)` with
+/// the AVX2 lanes (through the entry points `entry::wide` / `entry::avx2`,
+/// compiled with AVX-512VL and AVX2 / with AVX2 only) where the CPU has
+/// them, else with the portable lanes. Same bits either way.
 macro_rules! dispatch {
-    ($plain:ident, $avx2:ident, ($($arg:expr),*)) => {{
+    ($plain:ident, $entry:ident, ($($arg:expr),*)) => {{
         #[cfg(target_arch = "x86_64")]
         {
-            let lanes = if PORTABLE_ONLY.load(std::sync::atomic::Ordering::Relaxed) {
-                None
-            } else {
-                avx2()
-            };
-            match lanes {
-                // SAFETY: the token exists only if the CPU has AVX2.
-                Some(v) => unsafe { $avx2(v, $($arg),*) },
-                None => $plain(Portable, $($arg),*),
+            let limit = LANES_LIMIT.load(std::sync::atomic::Ordering::Relaxed);
+            match (vector(), limit) {
+                // SAFETY: the tokens exist only if the CPU has the features.
+                (Vector::Wide(v), 0) => unsafe { $entry::wide(v, $($arg),*) },
+                (Vector::Wide(v) | Vector::Avx2(v), 0 | 1) => unsafe { $entry::avx2(v, $($arg),*) },
+                _ => $plain(Portable, $($arg),*),
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
@@ -398,15 +421,24 @@ macro_rules! dispatch {
     }};
 }
 
-/// `avx2_entry!(name, kernel_fn, (arg: Type, …) -> Out)`: the AVX2 entry
-/// point of a lane-generic kernel function.
-macro_rules! avx2_entry {
+/// `entries!(module, kernel_fn, (arg: Type, …) -> Out)`: the entry points
+/// `module::avx2` (AVX2) and `module::wide` (AVX2 + AVX-512VL registers) of
+/// a lane-generic kernel function.
+macro_rules! entries {
     ($name:ident, $f:ident, ($($arg:ident: $t:ty),*) -> $out:ty) => {
         #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2")]
-        #[allow(clippy::too_many_arguments)]
-        unsafe fn $name<K: Kernel>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
-            $f(v, $($arg),*)
+        mod $name {
+            use super::*;
+            #[target_feature(enable = "avx2")]
+            #[allow(clippy::too_many_arguments)]
+            pub(super) unsafe fn avx2<K: Kernel>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
+                $f(v, $($arg),*)
+            }
+            #[target_feature(enable = "avx2,avx512f,avx512vl")]
+            #[allow(clippy::too_many_arguments)]
+            pub(super) unsafe fn wide<K: Kernel>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
+                $f(v, $($arg),*)
+            }
         }
     };
 }
@@ -444,7 +476,7 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
             .with_min_len(MIN_LEN)
             .for_each(|(a, o)| {
                 if pt.kind[a] == Kind::Wall {
-                    *o = dispatch!(wall_sums, wall_sums_avx2, (k, prm, grid, fr, a));
+                    *o = dispatch!(wall_sums, wall_sums_entry, (k, prm, grid, fr, a));
                 }
             });
         for (a, &(sw, sp, su, sv)) in wall.iter().enumerate() {
@@ -508,7 +540,7 @@ fn wall_sums<S: Lanes, K: Kernel>(
     )
 }
 
-avx2_entry!(wall_sums_avx2, wall_sums, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> (f64, f64, f64, f64));
+entries!(wall_sums_entry, wall_sums, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> (f64, f64, f64, f64));
 
 /// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
 /// concentration gradients (A.3–A.4), the moment matrix and its inverse
@@ -524,9 +556,9 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
         .with_min_len(MIN_LEN)
         .for_each(|(a, o)| {
             *o = match pt.kind[a] {
-                Kind::Fluid => dispatch!(continuity, continuity_avx2, (k, prm, grid, fr, a)),
+                Kind::Fluid => dispatch!(continuity, continuity_entry, (k, prm, grid, fr, a)),
                 Kind::Wall if prm.wall == WallKind::Dbc => {
-                    dispatch!(continuity_dbc, continuity_dbc_avx2, (k, prm, grid, fr, a))
+                    dispatch!(continuity_dbc, continuity_dbc_entry, (k, prm, grid, fr, a))
                 }
                 Kind::Wall => PassA::default(),
             };
@@ -623,7 +655,7 @@ fn continuity<S: Lanes, K: Kernel>(
     }
 }
 
-avx2_entry!(continuity_avx2, continuity, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
+entries!(continuity_entry, continuity, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
 
 /// Dρ/Dt of DBC wall particle a (fluid neighbours only).
 #[inline(always)]
@@ -648,7 +680,7 @@ fn continuity_dbc<S: Lanes, K: Kernel>(
     }
 }
 
-avx2_entry!(continuity_dbc_avx2, continuity_dbc, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
+entries!(continuity_dbc_entry, continuity_dbc, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
 
 /// Bonet–Lok renormalisation L_a = M_a⁻¹, M_a = Σ_b V_b (r_b − r_a) ⊗ ∇_a W_ab
 /// (symmetric 2×2, returned as [L_xx, L_xz, L_zz]) by a plain loop over a's
@@ -841,7 +873,7 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                 *o = [0.0; 2];
                 return;
             }
-            let [mut ax, mut az] = dispatch!(momentum, momentum_avx2, (k, prm, grid, fr, a));
+            let [mut ax, mut az] = dispatch!(momentum, momentum_entry, (k, prm, grid, fr, a));
             let gz = if split {
                 prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
             } else {
@@ -874,7 +906,7 @@ fn momentum<S: Lanes, K: Kernel>(
     [total(s, acc[0]), total(s, acc[1])]
 }
 
-avx2_entry!(momentum_avx2, momentum, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> [f64; 2]);
+entries!(momentum_entry, momentum, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> [f64; 2]);
 
 /// Call `g(b, dx, dz, r2, F_ab)` for every neighbour b of particle a (the
 /// plane-flux diagnostic), in the gather order.
@@ -1046,8 +1078,8 @@ mod tests {
     }
 
     /// The block loops give the same bits as a plain pair-by-pair sum up to
-    /// round-off, the same bits with the AVX2 lanes as with the portable
-    /// ones, and the same bits on 1 and 2 threads.
+    /// round-off, the same bits with the AVX2 lanes (16 or 32 registers) as
+    /// with the portable ones, and the same bits on 1 and 2 threads.
     #[test]
     fn passes_agree_across_lanes_threads_and_a_plain_sum() {
         let (case, pt, grid) = perturbed(0.0008, 5);
@@ -1056,8 +1088,8 @@ mod tests {
                 kgc,
                 ..Params::of(&case)
             };
-            let run = |portable: bool, threads: usize| {
-                PORTABLE_ONLY.store(portable, std::sync::atomic::Ordering::SeqCst);
+            let run = |limit: u8, threads: usize| {
+                LANES_LIMIT.store(limit, std::sync::atomic::Ordering::SeqCst);
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
@@ -1066,12 +1098,13 @@ mod tests {
                     "cubic" => evaluate_bits(CubicSpline::new(prm.h), &prm, &grid, &pt),
                     _ => evaluate_bits(WendlandC2::new(prm.h), &prm, &grid, &pt),
                 });
-                PORTABLE_ONLY.store(false, std::sync::atomic::Ordering::SeqCst);
+                LANES_LIMIT.store(0, std::sync::atomic::Ordering::SeqCst);
                 bits
             };
-            let reference = run(true, 1);
-            assert_eq!(run(false, 1), reference, "{kernel}: AVX2 lanes differ");
-            assert_eq!(run(false, 2), reference, "{kernel}: 2 threads differ");
+            let reference = run(2, 1);
+            assert_eq!(run(1, 1), reference, "{kernel}: AVX2 lanes differ");
+            assert_eq!(run(0, 1), reference, "{kernel}: AVX-512VL build differs");
+            assert_eq!(run(0, 2), reference, "{kernel}: 2 threads differ");
             // Dρ/Dt against a plain pair loop (same terms, other order)
             let k = WendlandC2::new(prm.h);
             if kernel == "wendland" {

@@ -3,7 +3,11 @@
 //! time. Both do the same IEEE operations lane by lane (add, sub, mul, div,
 //! sqrt are correctly rounded; `max` and `select` are defined identically;
 //! no fused multiply–add), so they give the same bits: the machine changes
-//! the speed, not the result (docs/performance.md).
+//! the speed, not the result (docs/performance.md). Where the CPU has
+//! AVX-512VL the AVX2 lanes run in functions compiled with it, which gives
+//! the register allocator 32 vector registers instead of 16 (the sums of
+//! pass A stay in registers) with the same 256-bit operations, so the same
+//! bits again.
 
 /// Number of lanes.
 pub const LANES: usize = 4;
@@ -121,6 +125,13 @@ mod avx2 {
         pub fn new() -> Option<Avx2> {
             std::arch::is_x86_feature_detected!("avx2").then_some(Avx2(()))
         }
+
+        /// Does this CPU also have AVX-512F and AVX-512VL (32 vector
+        /// registers for 256-bit operations)?
+        pub fn wide_registers(self) -> bool {
+            std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+        }
     }
 
     // SAFETY (every method): an `Avx2` exists only if the CPU has AVX2
@@ -190,42 +201,58 @@ mod avx2 {
 mod tests {
     use super::*;
 
-    /// Both implementations give the same bits, including the edge cases
-    /// of `max` (±0, NaN) and `select` (NaN results only as NaN).
+    /// Every operation of `s` on a, b (and the masks), as bits. NaN
+    /// payloads may differ (x86 makes a "default NaN"); every other value
+    /// must match to the bit.
+    fn table<S: Lanes>(s: S) -> Vec<[u64; LANES]> {
+        let bits = |x: [f64; LANES]| x.map(|v| if v.is_nan() { 0 } else { v.to_bits() });
+        let sets = [
+            ([1.5, -0.0, f64::NAN, 3.0e-300], [0.1, 0.0, 2.0, -7.0]),
+            ([2.0, -1.0, 0.0, 7.5], [2.0, f64::NAN, -0.0, 1e300]),
+        ];
+        let mut out = Vec::new();
+        for (a, b) in sets {
+            let (a, b) = (s.load(&a), s.load(&b));
+            let m = s.and(
+                s.lt(a, b),
+                s.lt(s.load(&[0.5, 1.5, 2.5, 3.5]), s.splat(3.0)),
+            );
+            out.extend([
+                bits(s.store(s.add(a, b))),
+                bits(s.store(s.sub(a, b))),
+                bits(s.store(s.mul(a, b))),
+                bits(s.store(s.div(a, b))),
+                bits(s.store(s.max(a, b))),
+                bits(s.store(s.max(b, a))),
+                bits(s.store(s.sqrt(b))),
+                bits(s.store(s.select(m, a, b))),
+                bits(s.store(s.select(s.gt(a, b), a, b))),
+            ]);
+        }
+        out
+    }
+
+    /// The AVX2 lanes give the portable lanes' bits, including the edge
+    /// cases of `max` (±0, NaN) and `select` (NaN results only as NaN),
+    /// compiled with AVX2 and with AVX-512VL as in the force passes.
     #[test]
     #[cfg(target_arch = "x86_64")]
     fn avx2_equals_portable() {
-        let Some(v) = Avx2::new() else { return };
-        let p = Portable;
-        let a = [1.5, -0.0, f64::NAN, 3.0e-300];
-        let b = [0.1, 0.0, 2.0, -7.0];
-        // NaN payloads may differ (x86 makes a "default NaN"); every other
-        // value must match to the bit
-        let bits = |x: [f64; 4]| x.map(|v| if v.is_nan() { 0 } else { v.to_bits() });
-        macro_rules! same {
-            ($f:ident) => {
-                assert_eq!(
-                    bits(v.store(v.$f(v.load(&a), v.load(&b)))),
-                    bits(p.store(p.$f(p.load(&a), p.load(&b)))),
-                    stringify!($f)
-                );
-            };
+        let want = table(Portable);
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2(v: Avx2) -> Vec<[u64; LANES]> {
+            table(v)
         }
-        same!(add);
-        same!(sub);
-        same!(mul);
-        same!(div);
-        same!(max);
-        assert_eq!(bits(v.store(v.sqrt(v.load(&b)))), bits(p.sqrt(b)));
-        let first3 = [0.5, 1.5, 2.5, 3.5];
-        let m = v.and(
-            v.lt(v.load(&a), v.load(&b)),
-            v.lt(v.load(&first3), v.splat(3.0)),
-        );
-        let pm = p.and(p.lt(a, b), p.lt(first3, [3.0; 4]));
-        assert_eq!(
-            bits(v.store(v.select(m, v.load(&a), v.load(&b)))),
-            bits(p.select(pm, a, b))
-        );
+        #[target_feature(enable = "avx2,avx512f,avx512vl")]
+        unsafe fn wide(v: Avx2) -> Vec<[u64; LANES]> {
+            table(v)
+        }
+        let Some(v) = Avx2::new() else { return };
+        // SAFETY: the token exists only if the CPU has AVX2
+        assert_eq!(unsafe { avx2(v) }, want, "avx2");
+        if v.wide_registers() {
+            // SAFETY: checked just above
+            assert_eq!(unsafe { wide(v) }, want, "avx2 with avx512vl");
+        }
     }
 }
