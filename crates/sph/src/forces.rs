@@ -204,6 +204,8 @@ pub struct Fields {
     pub l: [Vec<f64>; 3],
     /// Du/Dt (m/s²), fluid only.
     pub acc: Vec<[f64; 2]>,
+    /// Pass B's per-stripe sums (kept to reuse their memory).
+    pub windows: Vec<Window>,
 }
 
 const MIN_LEN: usize = 256;
@@ -230,6 +232,17 @@ fn lanes(v: &[f64], j: usize) -> &[f64; LANES] {
     // SAFETY: j + LANES <= v.len() (see above); [f64; LANES] has the
     // alignment of f64.
     unsafe { &*(v.as_ptr().add(j) as *const [f64; LANES]) }
+}
+
+/// The four values v[j..j + LANES] of a window, to store into; as
+/// [`lanes`], the caller keeps j + LANES ≤ v.len() (pass B sizes each
+/// window to its stripe's farthest forward index plus LANES).
+#[inline(always)]
+fn lanes_mut(v: &mut [f64], j: usize) -> &mut [f64; LANES] {
+    debug_assert!(j + LANES <= v.len());
+    // SAFETY: j + LANES <= v.len() (see above); [f64; LANES] has the
+    // alignment of f64.
+    unsafe { &mut *(v.as_mut_ptr().add(j) as *mut [f64; LANES]) }
 }
 
 impl Fields {
@@ -271,13 +284,19 @@ impl Fields {
 /// the block loop.
 macro_rules! blocks {
     ($s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
+        let (grid, xs, zs): (&Grid, &[f64], &[f64]) = ($grid, $xs, $zs);
+        let segs = grid.segments(xs[$a], zs[$a]);
+        blocks!(@in segs, $s, grid, xs, zs, $a, $kernel, |$j, $b| $body)
+    }};
+    // the same over the given (segments, count)
+    (@in $segs:expr, $s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
         let s = $s;
         let (grid, xs, zs): (&Grid, &[f64], &[f64]) = ($grid, $xs, $zs);
         let (xa, za) = (s.splat(xs[$a]), s.splat(zs[$a]));
         let s2 = s.splat(grid.support2());
         let zero = s.splat(0.0);
         let period = grid.period();
-        let (segs, n) = grid.segments(xs[$a], zs[$a]);
+        let (segs, n) = $segs;
         for &Segment { start, end, shift } in &segs[..n] {
             // minimum image only on domains of fewer than 5 cells
             let image = shift.is_nan();
@@ -426,17 +445,21 @@ macro_rules! dispatch {
 /// a lane-generic kernel function.
 macro_rules! entries {
     ($name:ident, $f:ident, ($($arg:ident: $t:ty),*) -> $out:ty) => {
+        entries!($name, $f, [K: Kernel], ($($arg: $t),*) -> $out);
+    };
+    // with the given generic parameters
+    ($name:ident, $f:ident, [$($gen:tt)*], ($($arg:ident: $t:ty),*) -> $out:ty) => {
         #[cfg(target_arch = "x86_64")]
         mod $name {
             use super::*;
             #[target_feature(enable = "avx2")]
             #[allow(clippy::too_many_arguments)]
-            pub(super) unsafe fn avx2<K: Kernel>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
+            pub(super) unsafe fn avx2<$($gen)*>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
                 $f(v, $($arg),*)
             }
             #[target_feature(enable = "avx2,avx512f,avx512vl")]
             #[allow(clippy::too_many_arguments)]
-            pub(super) unsafe fn wide<K: Kernel>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
+            pub(super) unsafe fn wide<$($gen)*>(v: crate::lanes::Avx2, $($arg: $t),*) -> $out {
                 $f(v, $($arg),*)
             }
         }
@@ -556,7 +579,28 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
         .with_min_len(MIN_LEN)
         .for_each(|(a, o)| {
             *o = match pt.kind[a] {
-                Kind::Fluid => dispatch!(continuity, continuity_entry, (k, prm, grid, fr, a)),
+                Kind::Fluid => match (prm.shifting > 0.0, prm.kgc) {
+                    (false, false) => dispatch!(
+                        continuity,
+                        continuity_entry,
+                        (k, prm, grid, fr, a, Terms::<false, false>)
+                    ),
+                    (false, true) => dispatch!(
+                        continuity,
+                        continuity_entry,
+                        (k, prm, grid, fr, a, Terms::<false, true>)
+                    ),
+                    (true, false) => dispatch!(
+                        continuity,
+                        continuity_entry,
+                        (k, prm, grid, fr, a, Terms::<true, false>)
+                    ),
+                    (true, true) => dispatch!(
+                        continuity,
+                        continuity_entry,
+                        (k, prm, grid, fr, a, Terms::<true, true>)
+                    ),
+                },
                 Kind::Wall if prm.wall == WallKind::Dbc => {
                     dispatch!(continuity_dbc, continuity_dbc_entry, (k, prm, grid, fr, a))
                 }
@@ -600,15 +644,23 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
     }
 }
 
+/// Which optional sums pass A takes: the density and concentration
+/// gradients (A.4, used by shifting only) and the moment matrix (C.1, used
+/// by the kernel-gradient correction only); a type, so that the block loop
+/// is compiled without the sums it does not need (those fields stay 0).
+#[derive(Debug, Clone, Copy)]
+pub struct Terms<const SHIFT: bool, const KGC: bool>;
+
 /// Pass A sums of fluid particle a.
 #[inline(always)]
-fn continuity<S: Lanes, K: Kernel>(
+fn continuity<S: Lanes, K: Kernel, const SHIFT: bool, const KGC: bool>(
     s: S,
     k: K,
     prm: &Params,
     grid: &Grid,
     f: &Fields,
     a: usize,
+    _terms: Terms<SHIFT, KGC>,
 ) -> PassA {
     let dcoef = 2.0 * prm.delta * prm.h * prm.c0;
     let hydro = s.splat(prm.rho0 * prm.g / (prm.c0 * prm.c0));
@@ -636,14 +688,18 @@ fn continuity<S: Lanes, K: Kernel>(
         acc[3] = s.add(acc[3], s.mul(du, gz));
         acc[4] = s.add(acc[4], s.mul(dw, gx));
         acc[5] = s.add(acc[5], s.mul(dw, gz));
-        let drh = s.sub(rho, rhoa);
-        acc[6] = s.add(acc[6], s.mul(drh, gx));
-        acc[7] = s.add(acc[7], s.mul(drh, gz));
-        acc[8] = s.add(acc[8], gx);
-        acc[9] = s.add(acc[9], gz);
-        acc[10] = s.sub(acc[10], s.mul(dx, gx));
-        acc[11] = s.sub(acc[11], s.mul(dx, gz));
-        acc[12] = s.sub(acc[12], s.mul(dz, gz));
+        if SHIFT {
+            let drh = s.sub(rho, rhoa);
+            acc[6] = s.add(acc[6], s.mul(drh, gx));
+            acc[7] = s.add(acc[7], s.mul(drh, gz));
+            acc[8] = s.add(acc[8], gx);
+            acc[9] = s.add(acc[9], gz);
+        }
+        if KGC {
+            acc[10] = s.sub(acc[10], s.mul(dx, gx));
+            acc[11] = s.sub(acc[11], s.mul(dx, gz));
+            acc[12] = s.sub(acc[12], s.mul(dz, gz));
+        }
     });
     let t = |i: usize| total(s, acc[i]);
     PassA {
@@ -655,7 +711,7 @@ fn continuity<S: Lanes, K: Kernel>(
     }
 }
 
-entries!(continuity_entry, continuity, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> PassA);
+entries!(continuity_entry, continuity, [K: Kernel, const SHIFT: bool, const KGC: bool], (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize, terms: Terms<SHIFT, KGC>) -> PassA);
 
 /// Dρ/Dt of DBC wall particle a (fluid neighbours only).
 #[inline(always)]
@@ -823,22 +879,41 @@ fn pair_lanes<S: Lanes>(
     g: [S::V; 4],
 ) -> [S::V; 6] {
     let [dx, dz, r2, f] = g;
-    let mb = sb.mass;
-    let pi = match prm.pg {
-        PressureGradient::Paper | PressureGradient::HydrostaticSplit => s.add(sa.pr, sb.pr),
-        PressureGradient::Difference => s.mul(s.mul(s.sub(sb.pk, sa.pk), sa.inv_rho), sb.inv_rho),
+    let mf = s.mul(sb.mass, f);
+    let diff = prm.pg == PressureGradient::Difference;
+    pair_terms(s, prm, diff, sa, sb, dx, dz, r2).map(|t| s.mul(mf, t))
+}
+
+/// The terms of the pair force (B.2–B.4) per unit m_b F_ab: f_ab = m_b
+/// F_ab × [pressure x, z, laminar x, z, turbulent x, z]. With b's mass and
+/// a's exchanged, b gets −(these terms) from a (each term is odd in
+/// r_ab or u_ab), except the pressure term of the difference form, which is
+/// even (that form does not conserve momentum).
+/// `diff`: the difference form of Π_ab (else the symmetric sum); a
+/// parameter so that the block loops are compiled once per form.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn pair_terms<S: Lanes>(
+    s: S,
+    prm: &Params,
+    diff: bool,
+    sa: &Side<S::V>,
+    sb: &Side<S::V>,
+    dx: S::V,
+    dz: S::V,
+    r2: S::V,
+) -> [S::V; 6] {
+    let pi = if diff {
+        s.mul(s.mul(s.sub(sb.pk, sa.pk), sa.inv_rho), sb.inv_rho)
+    } else {
+        s.add(sa.pr, sb.pr)
     };
-    // cp = −m_b Π F
-    let cp = s.mul(s.mul(s.sub(s.splat(0.0), mb), pi), f);
-    // visc = m_b 4 ν0 r² F / ((ρ_a + ρ_b)(r² + η²))
-    let num = s.mul(
-        s.mul(s.mul(s.mul(mb, s.splat(4.0)), s.splat(prm.nu0)), r2),
-        f,
-    );
+    let npi = s.sub(s.splat(0.0), pi);
+    // 4 ν0 r² / ((ρ_a + ρ_b)(r² + η²))
+    let num = s.mul(s.splat(4.0 * prm.nu0), r2);
     let den = s.mul(s.add(sa.rho, sb.rho), s.add(r2, s.splat(prm.eta2)));
     let visc = s.div(num, den);
     let t = |i: usize| s.add(sa.ts[i], sb.ts[i]);
-    let mf = s.mul(mb, f);
     // pressure gradient direction ½(L_a + L_b)∇W (C.1), which keeps the
     // pair force antisymmetric for the symmetric form; ∇W to the bit where
     // L is the identity
@@ -848,65 +923,188 @@ fn pair_lanes<S: Lanes>(
     let px = s.add(s.mul(lxx, dx), s.mul(lxz, dz));
     let pz = s.add(s.mul(lxz, dx), s.mul(lzz, dz));
     [
-        s.mul(cp, px),
-        s.mul(cp, pz),
+        s.mul(npi, px),
+        s.mul(npi, pz),
         s.mul(visc, s.sub(sa.u, sb.u)),
         s.mul(visc, s.sub(sa.w, sb.w)),
-        s.mul(mf, s.add(s.mul(t(0), dx), s.mul(t(1), dz))),
-        s.mul(mf, s.add(s.mul(t(1), dx), s.mul(t(2), dz))),
+        s.add(s.mul(t(0), dx), s.mul(t(1), dz)),
+        s.add(s.mul(t(1), dx), s.mul(t(2), dz)),
     ]
 }
 
-/// Pass B: the momentum equation (B.1) for every fluid particle.
+/// Stripe length of pass B: the particles are cut into stripes of
+/// consecutive indices, fixed by the particle count alone (never by the
+/// thread count), so the order of every sum, and its bits, do not depend
+/// on the threads.
+fn stripe_len(n: usize) -> usize {
+    n.div_ceil(16).max(64)
+}
+
+/// What the pairs of one stripe of pass B give the particles lo.. of
+/// their forward halves: Σ f (m/s²) per particle, relative to `lo`.
+#[derive(Debug, Clone, Default)]
+pub struct Window {
+    lo: usize,
+    x: Vec<f64>,
+    z: Vec<f64>,
+}
+
+/// Pass B: the momentum equation (B.1) for every fluid particle,
+/// pair-symmetric: each pair of stencil neighbours is visited once, from
+/// its lower index (its forward half, [`Grid::forward_segments`]), and
+/// gives both particles their share (f_ba = −(m_a/m_b) f_ab, the
+/// difference form's pressure term with the other sign). The stripes of
+/// [`stripe_len`] run in parallel, each into its own [`Window`], and the
+/// windows are added up in stripe order: bit-identical for any thread
+/// count.
 pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
     let split = prm.pg == PressureGradient::HydrostaticSplit;
     let n = pt.len();
-    let mut out = std::mem::take(&mut f.acc);
-    out.resize(n, [0.0; 2]);
+    let sl = stripe_len(n);
+    let mut windows = std::mem::take(&mut f.windows);
+    windows.resize_with(n.div_ceil(sl), Window::default);
     let fr = &*f;
     fr.check(grid, n);
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(a, o)| {
-            if pt.kind[a] != Kind::Fluid {
-                *o = [0.0; 2];
-                return;
-            }
-            let [mut ax, mut az] = dispatch!(momentum, momentum_entry, (k, prm, grid, fr, a));
-            let gz = if split {
-                prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
-            } else {
-                -prm.g
-            };
-            ax += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
-            az += gz;
-            *o = [ax, az];
-        });
+    // wall particles whose forward half lies below every fluid particle
+    // have no pair to give
+    let z_fluid = (0..n)
+        .filter(|&a| pt.kind[a] == Kind::Fluid)
+        .map(|a| pt.z[a])
+        .fold(f64::INFINITY, f64::min);
+    let reach = z_fluid - grid.support();
+    windows.par_iter_mut().enumerate().for_each(|(st, w)| {
+        let lo = st * sl;
+        let hi = (lo + sl).min(n);
+        let end = grid.forward_end(fr.x[hi - 1], fr.z[hi - 1]).max(hi);
+        w.lo = lo;
+        for v in [&mut w.x, &mut w.z] {
+            v.clear();
+            v.resize(end - lo + LANES, 0.0);
+        }
+        if prm.pg == PressureGradient::Difference {
+            dispatch!(
+                momentum_diff,
+                momentum_diff_entry,
+                (k, prm, grid, fr, lo, hi, reach, w)
+            );
+        } else {
+            dispatch!(
+                momentum_sum,
+                momentum_sum_entry,
+                (k, prm, grid, fr, lo, hi, reach, w)
+            );
+        }
+    });
+    let mut out = std::mem::take(&mut f.acc);
+    out.clear();
+    out.resize(n, [0.0; 2]);
+    for w in &windows {
+        let m = (n - w.lo).min(w.x.len());
+        for (i, o) in out[w.lo..w.lo + m].iter_mut().enumerate() {
+            o[0] += w.x[i];
+            o[1] += w.z[i];
+        }
+    }
+    f.windows = windows;
+    for (a, o) in out.iter_mut().enumerate() {
+        if pt.kind[a] != Kind::Fluid {
+            *o = [0.0; 2];
+            continue;
+        }
+        let gz = if split {
+            prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
+        } else {
+            -prm.g
+        };
+        o[0] += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
+        o[1] += gz;
+    }
     f.acc = out;
 }
 
-/// Σ_b f_ab of fluid particle a.
+/// The pairs of the forward halves of particles lo..hi into `w` (pass B);
+/// wall particles below `reach` are skipped. `diff`: the difference form of
+/// the pressure term (else the symmetric one).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn momentum<S: Lanes, K: Kernel>(
+    s: S,
+    k: K,
+    prm: &Params,
+    diff: bool,
+    grid: &Grid,
+    f: &Fields,
+    lo: usize,
+    hi: usize,
+    reach: f64,
+    w: &mut Window,
+) {
+    // sign of the pressure term b gets, relative to the other terms
+    let back = s.splat(if diff { 1.0 } else { -1.0 });
+    for a in lo..hi {
+        if f.fluid[a] == 0.0 && f.z[a] < reach {
+            continue;
+        }
+        let mut acc = [s.splat(0.0); 2];
+        let sa = f.side(s, a);
+        let ma = sa.mass;
+        let segs = grid.forward_segments(a, f.x[a], f.z[a]);
+        blocks!(@in segs, s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
+            let sb = f.sides(s, j);
+            let t = pair_terms(s, prm, diff, &sa, &sb, b.dx, b.dz, b.r2);
+            let (qx, qz) = (s.add(t[2], t[4]), s.add(t[3], t[5]));
+            let hx = s.mul(b.f, s.add(t[0], qx));
+            let hz = s.mul(b.f, s.add(t[1], qz));
+            acc[0] = s.add(acc[0], s.mul(sb.mass, hx));
+            acc[1] = s.add(acc[1], s.mul(sb.mass, hz));
+            let gx = s.mul(ma, s.mul(b.f, s.sub(s.mul(back, t[0]), qx)));
+            let gz = s.mul(ma, s.mul(b.f, s.sub(s.mul(back, t[1]), qz)));
+            let i = j - lo;
+            let (wx, wz) = (lanes_mut(&mut w.x, i), lanes_mut(&mut w.z, i));
+            *wx = s.store(s.add(s.load(wx), gx));
+            *wz = s.store(s.add(s.load(wz), gz));
+        });
+        w.x[a - lo] += total(s, acc[0]);
+        w.z[a - lo] += total(s, acc[1]);
+    }
+}
+
+/// [`momentum`] with the symmetric pressure term.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn momentum_sum<S: Lanes, K: Kernel>(
     s: S,
     k: K,
     prm: &Params,
     grid: &Grid,
     f: &Fields,
-    a: usize,
-) -> [f64; 2] {
-    let mut acc = [s.splat(0.0); 2];
-    let sa = f.side(s, a);
-    blocks!(s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
-        let t = pair_lanes(s, prm, &sa, &f.sides(s, j), [b.dx, b.dz, b.r2, b.f]);
-        acc[0] = s.add(acc[0], s.add(s.add(t[0], t[2]), t[4]));
-        acc[1] = s.add(acc[1], s.add(s.add(t[1], t[3]), t[5]));
-    });
-    [total(s, acc[0]), total(s, acc[1])]
+    lo: usize,
+    hi: usize,
+    reach: f64,
+    w: &mut Window,
+) {
+    momentum(s, k, prm, false, grid, f, lo, hi, reach, w)
 }
 
-entries!(momentum_entry, momentum, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> [f64; 2]);
+/// [`momentum`] with the difference form of the pressure term.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn momentum_diff<S: Lanes, K: Kernel>(
+    s: S,
+    k: K,
+    prm: &Params,
+    grid: &Grid,
+    f: &Fields,
+    lo: usize,
+    hi: usize,
+    reach: f64,
+    w: &mut Window,
+) {
+    momentum(s, k, prm, true, grid, f, lo, hi, reach, w)
+}
+
+entries!(momentum_sum_entry, momentum_sum, (k: K, prm: &Params, grid: &Grid, f: &Fields, lo: usize, hi: usize, reach: f64, w: &mut Window) -> ());
+entries!(momentum_diff_entry, momentum_diff, (k: K, prm: &Params, grid: &Grid, f: &Fields, lo: usize, hi: usize, reach: f64, w: &mut Window) -> ());
 
 /// Call `g(b, dx, dz, r2, F_ab)` for every neighbour b of particle a (the
 /// plane-flux diagnostic), in the gather order.

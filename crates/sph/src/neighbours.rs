@@ -251,6 +251,49 @@ impl Grid {
         (out, n)
     }
 
+    /// The forward half of particle a's stencil: the candidates b > a of
+    /// [`Grid::segments`] (the rows above a's row in full, a's own row from
+    /// a + 1 on), in the same order. Every pair of stencil neighbours is in
+    /// exactly one of the two particles' forward halves (the stencil is
+    /// symmetric and cell order puts higher rows at higher indices), which
+    /// is what a pair-symmetric pass visits once.
+    #[inline(always)]
+    pub fn forward_segments(&self, a: usize, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
+        let (ix, iz) = self.cell_coords(xa, za);
+        let (runs, nr) = &self.runs[ix];
+        let z_hi = (iz + REACH).min(self.ncz - 1);
+        let mut out = [Segment {
+            start: 0,
+            end: 0,
+            shift: 0.0,
+        }; SEGMENTS];
+        let mut n = 0;
+        for row in iz..=z_hi {
+            let base = row * self.ncx;
+            for &(c0, c1, shift) in &runs[..*nr] {
+                let mut start = self.cell_start[base + c0] as usize;
+                let end = self.cell_start[base + c1 + 1] as usize;
+                if row == iz {
+                    start = start.max(a + 1);
+                }
+                if end > start {
+                    out[n] = Segment { start, end, shift };
+                    n += 1;
+                }
+            }
+        }
+        (out, n)
+    }
+
+    /// One past the last index any forward half of the particles up to
+    /// index a (in cell order, at (xa, za)) reaches: the end of the top
+    /// row of a's stencil.
+    pub fn forward_end(&self, xa: f64, za: f64) -> usize {
+        let (_, iz) = self.cell_coords(xa, za);
+        let z_hi = (iz + REACH).min(self.ncz - 1);
+        self.cell_start[(z_hi + 1) * self.ncx] as usize
+    }
+
     /// Call `f(b, dx, dz, r)` for every particle b ≠ a within the support of
     /// particle a (dx = x_a − x_b minimum image, dz = z_a − z_b, r = |r_ab| > 0),
     /// in a fixed order.
@@ -331,6 +374,37 @@ mod tests {
             let mut g = Grid::new(l, zlo, zhi, support);
             g.build(&x, &z);
             let s_eff = if l < 2.0 * support { 0.5 * l } else { support };
+            // the forward halves hold every stencil pair exactly once
+            let (xs, zs): (Vec<f64>, Vec<f64>) = g.sorted.iter().map(|&i| (x[i as usize], z[i as usize])).unzip();
+            let mut gs = Grid::new(l, zlo, zhi, support);
+            gs.build(&xs, &zs);
+            prop_assert!(gs.is_identity());
+            let mut pairs = std::collections::BTreeMap::new();
+            for a in 0..n {
+                let (segs, ns) = gs.forward_segments(a, xs[a], zs[a]);
+                for sg in &segs[..ns] {
+                    prop_assert!(sg.end <= gs.forward_end(xs[a], zs[a]));
+                    for b in sg.start..sg.end {
+                        prop_assert!(b > a);
+                        *pairs.entry((a, b)).or_insert(0) += 1;
+                    }
+                }
+            }
+            let mut full = std::collections::BTreeMap::new();
+            for a in 0..n {
+                let (segs, ns) = gs.segments(xs[a], zs[a]);
+                for sg in &segs[..ns] {
+                    for b in sg.start..sg.end {
+                        if b != a {
+                            *full.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+                        }
+                    }
+                }
+            }
+            // every unordered stencil pair: twice in the full stencils, once forward
+            prop_assert!(pairs.values().all(|&c| c == 1));
+            prop_assert!(full.values().all(|&c| c == 2));
+            prop_assert_eq!(pairs.keys().collect::<Vec<_>>(), full.keys().collect::<Vec<_>>());
             for a in 0..n {
                 let mut got = Vec::new();
                 g.for_each_neighbour(a, &x, &z, |b, _, _, _| got.push(b));
