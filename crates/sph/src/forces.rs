@@ -206,6 +206,8 @@ pub struct Fields {
     pub acc: Vec<[f64; 2]>,
     /// Pass B's per-stripe sums (kept to reuse their memory).
     pub windows: Vec<Window>,
+    /// Pass W's sums per wall particle (kept to reuse their memory).
+    pub wall_sums: Vec<(f64, f64, f64, f64)>,
 }
 
 const MIN_LEN: usize = 256;
@@ -285,19 +287,24 @@ impl Fields {
 macro_rules! blocks {
     ($s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
         let (grid, xs, zs): (&Grid, &[f64], &[f64]) = ($grid, $xs, $zs);
-        let segs = grid.segments(xs[$a], zs[$a]);
-        blocks!(@in segs, $s, grid, xs, zs, $a, $kernel, |$j, $b| $body)
+        let st = grid.stencil(xs[$a], zs[$a], None);
+        blocks!(@in st, $s, grid, xs, zs, $a, $kernel, |$j, $b| $body)
     }};
-    // the same over the given (segments, count)
-    (@in $segs:expr, $s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
+    // the same over the given stencil
+    (@in $st:expr, $s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
         let s = $s;
         let (grid, xs, zs): (&Grid, &[f64], &[f64]) = ($grid, $xs, $zs);
         let (xa, za) = (s.splat(xs[$a]), s.splat(zs[$a]));
         let s2 = s.splat(grid.support2());
         let zero = s.splat(0.0);
         let period = grid.period();
-        let (segs, n) = $segs;
-        for &Segment { start, end, shift } in &segs[..n] {
+        let st: crate::neighbours::Stencil = $st;
+        for row in st.row_lo..=st.row_hi {
+        for run in 0..st.runs() {
+            let Segment { start, end, shift } = st.segment(row, run);
+            if end <= start {
+                continue;
+            }
             // minimum image only on domains of fewer than 5 cells
             let image = shift.is_nan();
             let sh = s.splat(if image { 0.0 } else { shift });
@@ -325,6 +332,7 @@ macro_rules! blocks {
                 $body
                 $j += LANES;
             }
+        }
         }
     }};
 }
@@ -491,7 +499,8 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
         f.w[a] = w;
     }
     if prm.wall == WallKind::Adami {
-        let mut wall = vec![(0.0, 0.0, 0.0, 0.0); n];
+        let mut wall = std::mem::take(&mut f.wall_sums);
+        wall.resize(n, (0.0, 0.0, 0.0, 0.0));
         let fr = &*f;
         fr.check(grid, n);
         wall.par_iter_mut()
@@ -511,6 +520,7 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
                 f.w[a] = -sv / sw;
             }
         }
+        f.wall_sums = wall;
     }
     for a in 0..n {
         let p = f.p[a];
@@ -937,7 +947,7 @@ fn pair_terms<S: Lanes>(
 /// thread count), so the order of every sum, and its bits, do not depend
 /// on the threads.
 fn stripe_len(n: usize) -> usize {
-    n.div_ceil(16).max(64)
+    n.div_ceil(8).max(128)
 }
 
 /// What the pairs of one stripe of pass B give the particles lo.. of
@@ -1048,8 +1058,8 @@ fn momentum<S: Lanes, K: Kernel>(
         let mut acc = [s.splat(0.0); 2];
         let sa = f.side(s, a);
         let ma = sa.mass;
-        let segs = grid.forward_segments(a, f.x[a], f.z[a]);
-        blocks!(@in segs, s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
+        let st = grid.stencil(f.x[a], f.z[a], Some(a));
+        blocks!(@in st, s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
             let sb = f.sides(s, j);
             let t = pair_terms(s, prm, diff, &sa, &sb, b.dx, b.dz, b.r2);
             let (qx, qz) = (s.add(t[2], t[4]), s.add(t[3], t[5]));

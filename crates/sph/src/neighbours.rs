@@ -57,6 +57,61 @@ pub struct Segment {
     pub shift: f64,
 }
 
+/// The stencil of one particle (see [`Grid::stencil`]): rows
+/// `row_lo..=row_hi`, each with the same column runs.
+#[derive(Debug, Clone, Copy)]
+pub struct Stencil<'g> {
+    grid: &'g Grid,
+    runs: &'g [(usize, usize, f64)],
+    /// First row.
+    pub row_lo: usize,
+    /// Last row.
+    pub row_hi: usize,
+    own_row: usize,
+    clip: usize,
+}
+
+impl Stencil<'_> {
+    /// Number of runs per row.
+    #[inline(always)]
+    pub fn runs(&self) -> usize {
+        self.runs.len()
+    }
+
+    /// The candidate range of run `r` of row `row` (possibly empty).
+    #[inline(always)]
+    pub fn segment(&self, row: usize, r: usize) -> Segment {
+        let (c0, c1, shift) = self.runs[r];
+        let base = row * self.grid.ncx;
+        let mut start = self.grid.cell_start[base + c0] as usize;
+        let end = self.grid.cell_start[base + c1 + 1] as usize;
+        if row == self.own_row {
+            start = start.max(self.clip);
+        }
+        Segment { start, end, shift }
+    }
+
+    /// The non-empty segments in order, with their number.
+    fn collect(self) -> ([Segment; SEGMENTS], usize) {
+        let mut out = [Segment {
+            start: 0,
+            end: 0,
+            shift: 0.0,
+        }; SEGMENTS];
+        let mut n = 0;
+        for row in self.row_lo..=self.row_hi {
+            for r in 0..self.runs() {
+                let sg = self.segment(row, r);
+                if sg.end > sg.start {
+                    out[n] = sg;
+                    n += 1;
+                }
+            }
+        }
+        (out, n)
+    }
+}
+
 /// Cells are support/REACH wide; the search covers ±REACH cells.
 const REACH: usize = 2;
 
@@ -221,68 +276,43 @@ impl Grid {
         self.length
     }
 
-    /// The contiguous candidate ranges of the stencil of a particle at
-    /// (xa, za), in a fixed order (rows bottom to top, runs left to right);
-    /// valid when the particle arrays are in cell order ([`Grid::is_identity`]).
-    /// Returns the segments and their number.
+    /// The stencil of a particle at (xa, za): its rows and column runs,
+    /// whose candidate ranges [`Stencil::segment`] gives; valid when the
+    /// particle arrays are in cell order ([`Grid::is_identity`]).
+    /// `forward_of`: Some(a) for the forward half of particle a's stencil
+    /// (the candidates b > a: the rows above a's row in full, a's own row
+    /// from a + 1 on). Every pair of stencil neighbours is in exactly one of
+    /// the two particles' forward halves (the stencil is symmetric and cell
+    /// order puts higher rows at higher indices), which is what a
+    /// pair-symmetric pass visits once.
     #[inline(always)]
-    pub fn segments(&self, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
+    pub fn stencil(&self, xa: f64, za: f64, forward_of: Option<usize>) -> Stencil<'_> {
         let (ix, iz) = self.cell_coords(xa, za);
         let (runs, nr) = &self.runs[ix];
-        let z_lo = iz.saturating_sub(REACH);
-        let z_hi = (iz + REACH).min(self.ncz - 1);
-        let mut out = [Segment {
-            start: 0,
-            end: 0,
-            shift: 0.0,
-        }; SEGMENTS];
-        let mut n = 0;
-        for row in z_lo..=z_hi {
-            let base = row * self.ncx;
-            for &(c0, c1, shift) in &runs[..*nr] {
-                let start = self.cell_start[base + c0] as usize;
-                let end = self.cell_start[base + c1 + 1] as usize;
-                if end > start {
-                    out[n] = Segment { start, end, shift };
-                    n += 1;
-                }
-            }
+        let (row_lo, clip) = match forward_of {
+            Some(a) => (iz, a + 1),
+            None => (iz.saturating_sub(REACH), 0),
+        };
+        Stencil {
+            grid: self,
+            runs: &runs[..*nr],
+            row_lo,
+            row_hi: (iz + REACH).min(self.ncz - 1),
+            own_row: iz,
+            clip,
         }
-        (out, n)
     }
 
-    /// The forward half of particle a's stencil: the candidates b > a of
-    /// [`Grid::segments`] (the rows above a's row in full, a's own row from
-    /// a + 1 on), in the same order. Every pair of stencil neighbours is in
-    /// exactly one of the two particles' forward halves (the stencil is
-    /// symmetric and cell order puts higher rows at higher indices), which
-    /// is what a pair-symmetric pass visits once.
-    #[inline(always)]
+    /// The contiguous candidate ranges of the stencil of a particle at
+    /// (xa, za), in a fixed order (rows bottom to top, runs left to right),
+    /// empty ones left out. Returns the segments and their number.
+    pub fn segments(&self, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
+        self.stencil(xa, za, None).collect()
+    }
+
+    /// The forward half of particle a's stencil (see [`Grid::stencil`]).
     pub fn forward_segments(&self, a: usize, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
-        let (ix, iz) = self.cell_coords(xa, za);
-        let (runs, nr) = &self.runs[ix];
-        let z_hi = (iz + REACH).min(self.ncz - 1);
-        let mut out = [Segment {
-            start: 0,
-            end: 0,
-            shift: 0.0,
-        }; SEGMENTS];
-        let mut n = 0;
-        for row in iz..=z_hi {
-            let base = row * self.ncx;
-            for &(c0, c1, shift) in &runs[..*nr] {
-                let mut start = self.cell_start[base + c0] as usize;
-                let end = self.cell_start[base + c1 + 1] as usize;
-                if row == iz {
-                    start = start.max(a + 1);
-                }
-                if end > start {
-                    out[n] = Segment { start, end, shift };
-                    n += 1;
-                }
-            }
-        }
-        (out, n)
+        self.stencil(xa, za, Some(a)).collect()
     }
 
     /// One past the last index any forward half of the particles up to
