@@ -499,6 +499,8 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
         f.w[a] = w;
     }
     if prm.wall == WallKind::Adami {
+        // rows below the lowest fluid particle's hold no fluid: skipped
+        let fluid_row = grid.row(lowest_fluid(pt));
         let mut wall = std::mem::take(&mut f.wall_sums);
         wall.resize(n, (0.0, 0.0, 0.0, 0.0));
         let fr = &*f;
@@ -508,7 +510,7 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
             .with_min_len(MIN_LEN)
             .for_each(|(a, o)| {
                 if pt.kind[a] == Kind::Wall {
-                    *o = dispatch!(wall_sums, wall_sums_entry, (k, prm, grid, fr, a));
+                    *o = dispatch!(wall_sums, wall_sums_entry, (k, prm, grid, fr, a, fluid_row));
                 }
             });
         for (a, &(sw, sp, su, sv)) in wall.iter().enumerate() {
@@ -537,8 +539,18 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
     }
 }
 
+/// Height of the lowest fluid particle (m; +∞ if there is none).
+fn lowest_fluid(pt: &Particles) -> f64 {
+    pt.z.iter()
+        .zip(&pt.kind)
+        .filter(|(_, k)| **k == Kind::Fluid)
+        .map(|(z, _)| *z)
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Σ_f W, Σ_f (P_f + ρ_f g (z_f − z_w)) W, Σ_f u_f W, Σ_f w_f W over the
-/// fluid neighbours of wall particle a (W.1–W.2).
+/// fluid neighbours of wall particle a (W.1–W.2), from the cell row
+/// `fluid_row` up (no fluid below it).
 #[inline(always)]
 fn wall_sums<S: Lanes, K: Kernel>(
     s: S,
@@ -547,11 +559,13 @@ fn wall_sums<S: Lanes, K: Kernel>(
     grid: &Grid,
     f: &Fields,
     a: usize,
+    fluid_row: usize,
 ) -> (f64, f64, f64, f64) {
     let mut acc = [s.splat(0.0); 4];
     let za = s.splat(f.z[a]);
     let g = s.splat(prm.g);
-    blocks!(s, grid, &f.x, &f.z, a, |r| k.w_lanes(s, r), |j, b| {
+    let st = grid.stencil(f.x[a], f.z[a], None).from_row(fluid_row);
+    blocks!(@in st, s, grid, &f.x, &f.z, a, |r| k.w_lanes(s, r), |j, b| {
         let wk = s.mul(b.f, s.load(lanes(&f.fluid, j)));
         let (p, rho, z) = (
             s.load(lanes(&f.p, j)),
@@ -573,7 +587,7 @@ fn wall_sums<S: Lanes, K: Kernel>(
     )
 }
 
-entries!(wall_sums_entry, wall_sums, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize) -> (f64, f64, f64, f64));
+entries!(wall_sums_entry, wall_sums, (k: K, prm: &Params, grid: &Grid, f: &Fields, a: usize, fluid_row: usize) -> (f64, f64, f64, f64));
 
 /// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
 /// concentration gradients (A.3–A.4), the moment matrix and its inverse
@@ -977,11 +991,7 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
     fr.check(grid, n);
     // wall particles whose forward half lies below every fluid particle
     // have no pair to give
-    let z_fluid = (0..n)
-        .filter(|&a| pt.kind[a] == Kind::Fluid)
-        .map(|a| pt.z[a])
-        .fold(f64::INFINITY, f64::min);
-    let reach = z_fluid - grid.support();
+    let reach = lowest_fluid(pt) - grid.support();
     windows.par_iter_mut().enumerate().for_each(|(st, w)| {
         let lo = st * sl;
         let hi = (lo + sl).min(n);

@@ -72,6 +72,16 @@ pub struct Stencil<'g> {
 }
 
 impl Stencil<'_> {
+    /// The stencil without its rows below `row` (which hold no particle
+    /// with z ≥ the z that [`Grid::row`] gave `row`).
+    #[inline(always)]
+    pub fn from_row(self, row: usize) -> Self {
+        Stencil {
+            row_lo: self.row_lo.max(row),
+            ..self
+        }
+    }
+
     /// Number of runs per row.
     #[inline(always)]
     pub fn runs(&self) -> usize {
@@ -301,6 +311,11 @@ impl Grid {
             own_row: iz,
             clip,
         }
+    }
+
+    /// The cell row of height z: a particle at z ≥ z' is in a row ≥ row(z').
+    pub fn row(&self, z: f64) -> usize {
+        self.cell_coords(0.0, z).1
     }
 
     /// The contiguous candidate ranges of the stencil of a particle at
