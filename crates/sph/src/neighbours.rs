@@ -241,6 +241,18 @@ impl Grid {
         self.identity = self.sorted.iter().enumerate().all(|(i, &s)| i as u32 == s);
     }
 
+    /// The grid after the particles were permuted into its sorted order:
+    /// the cells keep their ranges, the order becomes the identity (what a
+    /// second [`Grid::build`] on the permuted positions would give, without
+    /// recomputing the cells).
+    pub fn permuted(&mut self) {
+        // (cell_of is scratch space of `build`, not read elsewhere)
+        for (i, s) in self.sorted.iter_mut().enumerate() {
+            *s = i as u32;
+        }
+        self.identity = true;
+    }
+
     /// Minimum-image x distance x_a − x_b.
     #[inline(always)]
     pub fn dx(&self, xa: f64, xb: f64) -> f64 {

@@ -174,9 +174,15 @@ impl Solver {
             for v in self.saved.iter_mut().take(keep) {
                 particles::apply(v, &self.order, &mut self.scratch);
             }
-            self.grid.build(&self.parts.x, &self.parts.z);
+            self.grid.permuted();
         }
         debug_assert!(self.grid.is_identity());
+        #[cfg(debug_assertions)]
+        {
+            let mut check = self.grid.clone();
+            check.build(&self.parts.x, &self.parts.z);
+            debug_assert!(check.is_identity(), "permuted grid differs from a rebuild");
+        }
         self.timings.neighbours += t0.elapsed().as_secs_f64();
     }
 
