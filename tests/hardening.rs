@@ -185,7 +185,7 @@ fn steadiness_is_not_judged_on_short_windows_and_nothing_averaged_says_so() {
     assert!(n >= 2, "{n} snapshots");
     assert_eq!(pvd.matches("<DataSet timestep=").count(), n, "{pvd}");
     assert!(
-        pvd.contains("timestep=\"0.02") && pvd.contains("particles_00001.vtk"),
+        pvd.contains("timestep=\"0.02") && pvd.contains("particles_00001.vtp"),
         "{pvd}"
     );
     assert!(out.contains("steadiness not judged"), "{out}");

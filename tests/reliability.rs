@@ -510,8 +510,8 @@ fn sph_outputs_sit_next_to_summary_json() {
         "history.csv",
         "windows.csv",
         "checkpoint.bin",
-        "vtk/particles_00000.vtk",
-        "vtk/particles_00002.vtk",
+        "vtk/particles_00000.vtp",
+        "vtk/particles_00002.vtp",
     ] {
         assert!(d.join(f).is_file(), "{f} missing next to summary.json");
     }

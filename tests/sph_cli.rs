@@ -43,15 +43,21 @@ fn short_run_writes_outputs_and_resumes() {
         "windows.csv",
         "summary.json",
         "checkpoint.bin",
-        "vtk/particles_00000.vtk",
-        "vtk/particles_00001.vtk",
+        "vtk/particles_00000.vtp",
+        "vtk/particles_00001.vtp",
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let prof = std::fs::read_to_string(out.join("profile.csv")).unwrap();
     assert!(prof.starts_with("z_m,z_mean_m,u_m_s"));
-    let vtk = std::fs::read_to_string(out.join("vtk/particles_00001.vtk")).unwrap();
-    assert!(vtk.starts_with("# vtk DataFile Version 3.0") && vtk.contains("POINTS 950 double"));
+    let vtk = std::fs::read_to_string(out.join("vtk/particles_00001.vtp")).unwrap();
+    assert!(
+        vtk.starts_with("<?xml version=\"1.0\"?>")
+            && vtk.contains("<VTKFile type=\"PolyData\"")
+            && vtk.contains("NumberOfPoints=\"950\""),
+        "{}",
+        &vtk[..300.min(vtk.len())]
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["stats"]["fluid_particles"], 750);

@@ -28,7 +28,7 @@ z, z_mean, u, w, rho, p, tau_model, tau_visc, tau_reynolds, tau_total, drag,
 u_rms, w_rms, samples; SI units in the header), planeflux.csv (x-momentum flux
 through horizontal planes by pair-force kind), history.csv (q, kinetic
 energy, max|u|, density spread, dt), windows.csv (<u> per bin per time
-window), summary.json, checkpoint.bin and vtk/particles_*.vtk with
+window), summary.json, checkpoint.bin and vtk/particles_*.vtp with
 vtk/particles.pvd (the snapshots with their physical times, for ParaView).
 Steadiness is judged only over an averaging window of at least half the
 relaxation time of the flow (docs/usage.md §2.1), otherwise \"not judged\".
@@ -468,15 +468,19 @@ fn write_pvd(dir: &std::path::Path) -> anyhow::Result<()> {
         std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().into_owned();
-        if !(name.starts_with("particles_") && name.ends_with(".vtk")) {
+        // .vtp snapshots, and the legacy .vtk ones of runs before them
+        if !(name.starts_with("particles_") && (name.ends_with(".vtp") || name.ends_with(".vtk"))) {
             continue;
         }
         let Ok(text) = std::fs::read_to_string(e.path()) else {
             continue;
         };
+        // the time is on the second line: "roughbed sph t = T s", as an XML
+        // comment in .vtp files
         let t = text
             .lines()
             .nth(1)
+            .map(|l| l.trim_start_matches("<!-- ").trim_end_matches(" -->"))
             .and_then(|l| l.strip_prefix("roughbed sph t = "))
             .and_then(|l| l.trim_end_matches(" s").trim().parse::<f64>().ok());
         if let Some(t) = t {

@@ -1,16 +1,20 @@
-//! The force evaluation: one wall pass and two parallel gather passes over
-//! the cell-sorted particles, generic over the kernel.
+//! The force evaluation: one wall pass and two parallel passes over the
+//! cell-sorted particles, generic over the kernel.
 //!
-//! Every pass gathers, for each particle a, over the contiguous candidate
-//! ranges of its stencil ([`Grid::segments`]) in blocks of [`LANES`]
+//! Every pass runs, for each particle a, over the contiguous candidate
+//! ranges of its stencil ([`Grid::stencil`]) in blocks of [`LANES`]
 //! candidates: the kernel factor F_ab is computed for the whole block and
 //! set to 0 for candidates outside the support (or past the range), and
 //! each sum is kept in `LANES` partial sums combined in a fixed order at the
-//! end. The arithmetic of a pair is the same whatever the machine; the order
-//! of the sums depends only on the particle arrangement, so results are
-//! bit-identical for any thread count, and the block loops vectorise (AVX2
-//! where the CPU has it, chosen at run time; the same operations in the same
-//! order, no fused multiply–add, so the same bits as the SSE2 path).
+//! end. The wall pass and pass A gather (a sums its own candidates); pass B
+//! is pair-symmetric: a visits the forward half of its stencil (candidates
+//! b > a) and gives b its share too, into per-stripe windows added in a
+//! fixed order ([`pass_b`]). The arithmetic of a pair is the same whatever
+//! the machine; the order of the sums depends only on the particle
+//! arrangement, so results are bit-identical for any thread count, and the
+//! block loops vectorise (AVX2 where the CPU has it, chosen at run time,
+//! with AVX-512VL's 32 registers where present; the same operations in the
+//! same order, no fused multiply–add, so the same bits as the SSE2 path).
 //!
 //! ```text
 //! pass W (walls, Adami et al. 2012; fluid neighbours f only):

@@ -410,7 +410,7 @@ pub fn run(
         let t = lp.solver.t;
         if let (Some(dir), Some(e)) = (&vtk_dir, opts.vtk_every) {
             if e > 0.0 && t >= k_vtk as f64 * e {
-                let path = dir.join(format!("particles_{k_vtk:05}.vtk"));
+                let path = dir.join(format!("particles_{k_vtk:05}.vtp"));
                 let text = vtk::polydata(&lp.solver.parts, &lp.solver.fields, t);
                 physics::io::atomic_write(&path, text.as_bytes()).map_err(|e| SphError::Io {
                     path: path.display().to_string(),
