@@ -16,6 +16,7 @@ Examples:
   roughbed column --json                           summary as JSON
   roughbed column cases/laminar.toml --out p.csv   laminar case, profile to CSV
   roughbed column --set flow.depth=0.1 --set turbulence.model=sps
+  roughbed column --set turbulence.model=k-epsilon   standard k-epsilon (1-D only)
   roughbed column --discharge 0.02                 normal depth for q = 0.02 m^2/s
   roughbed column --discharge 0.02 --depth 0.06    slope for q and depth
 
@@ -55,6 +56,49 @@ struct Output<'a> {
     /// Bed keys derived from bed.grain_diameter (docs/physics.md §3.1), if any.
     #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     derived: std::collections::BTreeMap<&'static str, f64>,
+    /// Wall function and surface values of a k-ε solution (docs/column.md §7).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    k_epsilon: Option<KepsSummary>,
+}
+
+/// The scalar k-ε diagnostics of a solution (SI units).
+#[derive(Serialize)]
+struct KepsSummary {
+    /// z_P − z_b of the wall-cell centre (m).
+    wall_distance: f64,
+    /// Cells of the case grid merged into the wall cell.
+    wall_cells_merged: usize,
+    /// y* = z_P C_mu^(1/4) k_P^(1/2) / nu0 (-).
+    wall_ystar: f64,
+    /// z_P u* / nu0 with the bed shear velocity (-).
+    wall_yplus_bed: f64,
+    /// rho tau_w of the wall function (Pa).
+    tau_wall_function: f64,
+    /// k of the wall cell over u*^2/sqrt(C_mu) (-).
+    k_wall_over_equilibrium: f64,
+    /// max k over the column (m^2/s^2).
+    k_max: f64,
+    /// epsilon at the free surface (m^2/s^3).
+    surface_epsilon: f64,
+}
+
+fn keps_summary(case: &Case, s: &Steady) -> Option<KepsSummary> {
+    let t = s.turbulence.as_ref()?;
+    let us2 = case.shear_velocity().powi(2);
+    Some(KepsSummary {
+        wall_distance: t.wall_distance,
+        wall_cells_merged: t.wall_cells_merged,
+        wall_ystar: t.wall_ystar,
+        wall_yplus_bed: t.wall_yplus_bed,
+        tau_wall_function: case.flow.density * t.wall_shear,
+        k_wall_over_equilibrium: t.k.first().copied().unwrap_or(0.0)
+            / (us2
+                / physics::KEpsilon::standard(case.turbulence.kappa)
+                    .c_mu
+                    .sqrt()),
+        k_max: t.k.iter().copied().fold(0.0, f64::max),
+        surface_epsilon: t.surface_epsilon,
+    })
 }
 
 /// The keys of `case` derived from `bed.grain_diameter`, with their values.
@@ -123,7 +167,9 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             (s, "slope")
         }
     };
-    super::print_warnings(&super::regime_warnings(&case, &steady.summary), v);
+    let mut warnings = super::regime_warnings(&case, &steady.summary);
+    warnings.extend(column::keps::regime_warnings(&case, &steady));
+    super::print_warnings(&warnings, v);
     if let Some(path) = &args.out {
         write_file(path, steady.profile.to_csv().as_bytes())?;
     }
@@ -133,6 +179,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             solved_for,
             case: &case.name,
             derived: derived_keys(&case),
+            k_epsilon: keps_summary(&case, &steady),
         };
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else if v != Verbosity::Quiet {
@@ -283,6 +330,17 @@ pub fn table(case: &Case, s: &Steady, solved_for: &str, v: Verbosity) -> String 
             "(too few points or not increasing)",
         ),
     }
+    if let Some(k) = keps_summary(case, s) {
+        t.push_str(&format!(
+            "  k-epsilon wall cell: z_P - z_b = {:.4e} m ({} cells merged), y* = {:.1}, \
+             z_P u*/nu = {:.1}, k_P / (u*^2/sqrt(C_mu)) = {:.4}\n",
+            k.wall_distance,
+            k.wall_cells_merged,
+            k.wall_ystar,
+            k.wall_yplus_bed,
+            k.k_wall_over_equilibrium
+        ));
+    }
     if v == Verbosity::Verbose {
         t.push_str("  Newton scaled residual by iteration:");
         for r in &s.newton.history {
@@ -298,5 +356,6 @@ fn model_name(case: &Case) -> &'static str {
         physics::TurbulenceModel::MixingLength => "mixing-length",
         physics::TurbulenceModel::Sps => "sps",
         physics::TurbulenceModel::Laminar => "laminar",
+        physics::TurbulenceModel::KEpsilon => "k-epsilon",
     }
 }

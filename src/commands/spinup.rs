@@ -91,6 +91,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     })?;
     let qs = run.steady.summary.q;
     let mut warnings = super::regime_warnings(&case, &run.steady.summary);
+    warnings.extend(column::keps::regime_warnings(&case, &run.steady));
     let t_relax = super::relaxation_time(&case, &run.steady.summary);
     if args.dt.is_some() && run.dt > t_relax {
         warnings.push(format!(

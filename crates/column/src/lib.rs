@@ -20,6 +20,7 @@
 //!
 //! Modules: [`grid`] (stretched cell-centred grid), [`system`] (residual,
 //! analytic Jacobian, faer sparse LDLᵀ), [`newton`] (damped Newton),
+//! [`keps`] (the k-ε closure: coupled u, ln k, ln ε with faer sparse LU),
 //! [`steady`], [`unsteady`], [`inverse`]. The equations are derived in
 //! `docs/column.md`.
 //!
@@ -34,6 +35,7 @@ pub mod calibrate;
 pub mod error;
 pub mod grid;
 pub mod inverse;
+pub mod keps;
 pub mod newton;
 pub mod rating;
 pub mod steady;
@@ -44,6 +46,7 @@ pub use calibrate::{calibrate_gauged, calibrate_point, Calibration, FitPoint, Ga
 pub use error::ColumnError;
 pub use grid::Grid;
 pub use inverse::{normal_depth, slope_for};
+pub use keps::KepsFields;
 pub use newton::NewtonReport;
 pub use rating::{rating_curve, rating_for_discharges, PointError, RatingPoint, Spacing};
 pub use steady::{

@@ -166,7 +166,7 @@ pub(crate) fn surface_velocity(case: &Case, grid: &Grid, u: &[f64]) -> f64 {
 }
 
 /// 8-point Gauss–Legendre nodes and weights on [−1, 1].
-const GAUSS8: [(f64, f64); 8] = [
+pub(crate) const GAUSS8: [(f64, f64); 8] = [
     (-0.960_289_856_497_536_3, 0.101_228_536_290_376_26),
     (-0.796_666_477_413_626_7, 0.222_381_034_453_374_47),
     (-0.525_532_409_916_329, 0.313_706_645_877_887_3),
@@ -265,6 +265,12 @@ pub struct Steady {
     pub u_cells: Vec<f64>,
     /// Newton convergence record.
     pub newton: NewtonReport,
+    /// k, ε and the wall function of a k-ε solution (None for the
+    /// algebraic closures).
+    pub turbulence: Option<crate::keps::KepsFields>,
+    /// The k-ε unknowns (u, ln k, ln ε per cell; empty otherwise), the
+    /// start of a k-ε spin-up.
+    pub(crate) state: Vec<f64>,
 }
 
 impl Steady {
@@ -302,6 +308,11 @@ pub fn solve_steady(case: &Case) -> Result<Steady, ColumnError> {
     solve_steady_on(case, Grid::for_case(case))
 }
 
+/// Is this a k-ε case (solved by [`crate::keps`])?
+pub(crate) fn is_keps(case: &Case) -> bool {
+    case.turbulence.model == physics::TurbulenceModel::KEpsilon
+}
+
 /// Solve the steady column on a given grid.
 ///
 /// The Newton start is nested: on grids finer than [`NESTED_MIN_CELLS`] the
@@ -309,7 +320,13 @@ pub fn solve_steady(case: &Case) -> Result<Steady, ColumnError> {
 /// stretching, recursively, starting from [`initial_guess`]), and that
 /// solution is interpolated to the fine grid. `Summary::iterations` counts
 /// the fine-grid iterations, `Summary::iterations_coarse` the others.
+///
+/// A k-ε case is solved by [`crate::keps::solve_steady_keps`] on `grid`
+/// with its near-bed cells merged into one wall cell (docs/column.md §7).
 pub fn solve_steady_on(case: &Case, grid: Grid) -> Result<Steady, ColumnError> {
+    if is_keps(case) {
+        return crate::keps::solve_steady_keps(case, grid);
+    }
     let (mut u, coarse) = nested_guess(case, &grid);
     let mut sys = System::new(case, grid)?;
     let mut report = newton::solve(&mut sys, &mut u, None, case.column.tolerance)?;
@@ -389,6 +406,8 @@ pub(crate) fn finish(case: &Case, grid: Grid, u: Vec<f64>, report: NewtonReport)
         grid,
         u_cells: u,
         newton: report,
+        turbulence: None,
+        state: Vec::new(),
     }
 }
 
@@ -457,7 +476,7 @@ pub(crate) fn integrate(grid: &Grid, u: &[f64], a: f64, b: f64) -> f64 {
     s
 }
 
-fn summarise(
+pub(crate) fn summarise(
     case: &Case,
     grid: &Grid,
     u: &[f64],

@@ -6,6 +6,7 @@
 //! is within `tolerance` of the steady discharge (relative). The default
 //! time step and time limit are set from the acceleration time scale
 //! T = U_column / (g S0) of the steady solution: Δt = T/400, t_max = 40 T.
+//! A k-ε case runs the same loop on u, ln k, ln ε ([`crate::keps`]).
 
 use physics::Case;
 use serde::Serialize;
@@ -86,7 +87,7 @@ pub struct Spinup {
     grid: Grid,
     /// (t, cell velocities) at recorded times (every step, thinned by 2
     /// whenever the store exceeds [`SNAPSHOT_BUDGET`] values; the last step
-    /// is always kept).
+    /// is always kept); for k-ε the state u, ln k, ln ε of every cell.
     snapshots: Vec<(f64, Vec<f64>)>,
 }
 
@@ -102,6 +103,10 @@ impl Spinup {
     /// The profile at time t (s), linear in time between stored snapshots
     /// (clamped to the run).
     pub fn profile_at(&self, t: f64) -> Profile {
+        if steady::is_keps(&self.case) {
+            // the snapshots hold u, ln k, ln ε per cell
+            return crate::keps::profile_of_state(&self.case, &self.grid, &self.cells_at(t));
+        }
         Profile::from_cells(&self.case, &self.grid, &self.cells_at(t))
     }
 
@@ -183,6 +188,9 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
         t_max > 0.0 && t_max.is_finite() && t_max / dt <= 1e8,
         "allowed 0 < t_max <= 1e8 dt (s)",
     )?;
+    if steady::is_keps(case) {
+        return crate::keps::spinup_keps(case, start, opts, steady, dt, t_max);
+    }
     let grid = steady.grid.clone();
     let mut sys = System::new(case, grid.clone())?;
     let n = grid.cells();
@@ -197,9 +205,7 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
         q: q_of(&u),
         u_surface: steady::surface_velocity(case, &grid, &u),
     }];
-    let mut snapshots = vec![(0.0, u.clone())];
-    let mut stride = 1usize;
-    let mut since_snapshot = 0usize;
+    let mut rec = Recorder::new(u.clone());
     let mut u_old = u.clone();
     let mut u_older = u.clone();
     let mut r_old = vec![0.0; n];
@@ -253,25 +259,76 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
             u_surface: steady::surface_velocity(case, &grid, &u),
         });
         done = within(q) && t >= opts.t_min - 1e-12 * dt;
-        since_snapshot += 1;
-        if since_snapshot >= stride || done {
-            since_snapshot = 0;
-            snapshots.push((t, u.clone()));
-            if snapshots.len() * n > SNAPSHOT_BUDGET {
-                let last = snapshots.len() - 1;
+        rec.record(t, &u, done);
+        std::mem::swap(&mut u_older, &mut u_old);
+        u_old.copy_from_slice(&u);
+    }
+    Ok(assemble(
+        case,
+        grid,
+        steady,
+        history,
+        rec,
+        opts,
+        dt,
+        step,
+        newton_iterations,
+    ))
+}
+
+/// Snapshots of the state at recorded times: every step, thinned by 2
+/// whenever the store exceeds [`SNAPSHOT_BUDGET`] values (the last step is
+/// always kept).
+pub(crate) struct Recorder {
+    snapshots: Vec<(f64, Vec<f64>)>,
+    stride: usize,
+    since: usize,
+}
+
+impl Recorder {
+    pub(crate) fn new(start: Vec<f64>) -> Recorder {
+        Recorder {
+            snapshots: vec![(0.0, start)],
+            stride: 1,
+            since: 0,
+        }
+    }
+
+    pub(crate) fn record(&mut self, t: f64, state: &[f64], last: bool) {
+        self.since += 1;
+        if self.since >= self.stride || last {
+            self.since = 0;
+            self.snapshots.push((t, state.to_vec()));
+            if self.snapshots.len() * state.len() > SNAPSHOT_BUDGET {
+                let last = self.snapshots.len() - 1;
                 let mut k = 0;
-                snapshots.retain(|_| {
+                self.snapshots.retain(|_| {
                     let keep = k % 2 == 0 || k == last;
                     k += 1;
                     keep
                 });
-                stride *= 2;
+                self.stride *= 2;
             }
         }
-        std::mem::swap(&mut u_older, &mut u_old);
-        u_old.copy_from_slice(&u);
     }
-    // the last entry into the tolerance band
+}
+
+/// The [`Spinup`] of a finished run; t_steady is the last entry into the
+/// tolerance band.
+#[allow(clippy::too_many_arguments)] // the parts of one run
+pub(crate) fn assemble(
+    case: &Case,
+    grid: Grid,
+    steady: Steady,
+    history: Vec<HistoryPoint>,
+    rec: Recorder,
+    opts: SpinupOptions,
+    dt: f64,
+    steps: usize,
+    newton_iterations: usize,
+) -> Spinup {
+    let qs = steady.summary.q;
+    let within = |q: f64| ((q - qs) / qs).abs() <= opts.tolerance;
     let mut t_steady = history.last().map_or(0.0, |h| h.t);
     for h in history.iter().rev() {
         if !within(h.q) {
@@ -279,19 +336,19 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
         }
         t_steady = h.t;
     }
-    Ok(Spinup {
+    Spinup {
         history,
         t_steady,
         steady,
         dt,
         theta: opts.theta,
         tolerance: opts.tolerance,
-        steps: step,
+        steps,
         newton_iterations,
         case: case.clone(),
         grid,
-        snapshots,
-    })
+        snapshots: rec.snapshots,
+    }
 }
 
 fn check(name: &'static str, value: f64, ok: bool, allowed: &str) -> Result<(), ColumnError> {

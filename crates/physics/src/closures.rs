@@ -13,6 +13,9 @@
 //! SPS-Smagorinsky:
 //!     ν_t = (C_s Δ)² |S|,  |S| = sqrt(2 S_ij S_ij)
 //!     τ_ij/ρ = 2 ν_t (S_ij − S_kk δ_ij / 3) − (2/3) C_I Δ² |S|² δ_ij          (1.4)
+//! standard k-ε (Launder & Spalding 1974), docs/physics.md §2.1:
+//!     ν_t = C_μ k²/ε                                                         (1.5)
+//!     wall functions, free-surface ε and drag-zone sources: [`KEpsilon`]
 //! ```
 
 use crate::case::{Case, TurbulenceModel};
@@ -43,6 +46,11 @@ pub enum Closure {
     },
     /// No turbulence stress.
     Laminar,
+    /// Standard k-ε, eq (1.5): ν_t comes from the transported k and ε, so
+    /// it has no algebraic length scale. Only the 1-D column model solves
+    /// it (`Case::check_sph` refuses it for SPH); [`Closure::length`] gives
+    /// its local-equilibrium limit, used for start values only.
+    KEpsilon(KEpsilon),
 }
 
 impl Closure {
@@ -61,6 +69,11 @@ impl Closure {
                 ci: t.ci,
             },
             TurbulenceModel::Laminar => Closure::Laminar,
+            TurbulenceModel::KEpsilon => Closure::KEpsilon(KEpsilon {
+                wall: case.bed.level,
+                depth: case.flow.depth,
+                ..KEpsilon::standard(t.kappa)
+            }),
         }
     }
 
@@ -80,6 +93,9 @@ impl Closure {
                 ..
             } => smagorinsky * filter_width,
             Closure::Laminar => 0.0,
+            // local equilibrium (P = ε) of k-ε over a wall at z_b: the
+            // log-layer length κ (z − z_b) with the Nezu–Rodi surface damping
+            Closure::KEpsilon(ke) => mixing_length(z, ke.kappa, ke.wall, ke.depth),
         }
     }
 
@@ -129,6 +145,9 @@ impl Closure {
                 ci,
             } => sps_stress(g, smagorinsky, filter_width, ci),
             Closure::Laminar => [0.0; 3],
+            // not solved by SPH (refused by `Case::check_sph`); the
+            // local-equilibrium shear stress keeps any caller finite
+            Closure::KEpsilon(_) => [0.0, self.shear_stress_per_density(z, g[1]), 0.0],
         }
     }
 }
@@ -158,6 +177,145 @@ pub fn sps_stress(g: [f64; 4], smagorinsky: f64, filter_width: f64, ci: f64) -> 
         2.0 * nut * sxz,
         2.0 * nut * (szz - trace) - iso,
     ]
+}
+
+/// The standard k-ε model with the open-channel boundary conditions and the
+/// drag-zone sources of docs/physics.md §2.1. All quantities per unit
+/// density; k (m²/s²), ε (m²/s³).
+///
+/// ```text
+/// ν_t = C_μ k²/ε                                                           (K1)
+/// wall functions (Launder & Spalding 1974; Rodi 1993 §4.2), cell centre z_P
+/// above the wall, u_k = C_μ^{1/4} k_P^{1/2}, y* = z_P u_k/ν0:
+///     τ_w = u_P max(ν0/z_P, κ u_k / ln(E y*))                              (K2)
+///     ε_P = u_k³/(κ z_P),   P_P = τ_w²/(κ u_k z_P)                          (K3)
+/// free surface (Celik & Rodi 1984; Rodi 1993): ∂k/∂z = 0 and
+///     ε_s = C_μ^{3/4} k_s^{3/2} / (κ a H'),   a = 0.07                     (K4)
+/// drag zone (Lopez & García 2001), f_d = C_d/(2 d_s):
+///     S_k = C_fk f_d |u|³,   S_ε = C_fε (ε/k) S_k                           (K5)
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KEpsilon {
+    /// C_μ (-).
+    pub c_mu: f64,
+    /// C_1ε (-).
+    pub c1: f64,
+    /// C_2ε (-).
+    pub c2: f64,
+    /// σ_k (-).
+    pub sigma_k: f64,
+    /// σ_ε (-).
+    pub sigma_e: f64,
+    /// κ (-) of the wall functions and of the surface condition.
+    pub kappa: f64,
+    /// E (-): smooth-wall log-law constant, u+ = ln(E y+)/κ.
+    pub e_wall: f64,
+    /// C_fk (-): share of the drag work that feeds k (eq K5).
+    pub c_fk: f64,
+    /// C_fε (-): drag-zone ε source coefficient (eq K5).
+    pub c_fe: f64,
+    /// a (-): surface length scale as a fraction of the depth (eq K4).
+    pub surface_fraction: f64,
+    /// z_b (m): the wall (only for [`Closure::length`], start values).
+    pub wall: f64,
+    /// H (m): the free surface (only for [`Closure::length`], start values).
+    pub depth: f64,
+}
+
+impl KEpsilon {
+    /// Launder–Spalding constants C_μ = 0.09, C_1ε = 1.44, C_2ε = 1.92,
+    /// σ_k = 1.0, σ_ε = 1.3; E = 9.0 (Rodi 1993); Lopez & García (2001)
+    /// C_fk = 1.0, C_fε = 1.33; Celik & Rodi (1984) a = 0.07. The wall and
+    /// depth fields are set by [`Closure::from_case`] (0 here).
+    pub const fn standard(kappa: f64) -> KEpsilon {
+        KEpsilon {
+            c_mu: 0.09,
+            c1: 1.44,
+            c2: 1.92,
+            sigma_k: 1.0,
+            sigma_e: 1.3,
+            kappa,
+            e_wall: 9.0,
+            c_fk: 1.0,
+            c_fe: 1.33,
+            surface_fraction: 0.07,
+            wall: 0.0,
+            depth: 0.0,
+        }
+    }
+
+    /// The κ of the log layer implied by the ε equation,
+    /// κ_ε = sqrt((C_2ε − C_1ε) σ_ε sqrt(C_μ)) (-): 0.4327 for the standard
+    /// constants (docs/physics.md §2.1).
+    pub fn log_layer_kappa(&self) -> f64 {
+        ((self.c2 - self.c1) * self.sigma_e * self.c_mu.sqrt()).sqrt()
+    }
+
+    /// ν_t = C_μ k²/ε (m²/s), eq (K1).
+    #[inline]
+    pub fn eddy_viscosity(&self, k: f64, eps: f64) -> f64 {
+        self.c_mu * k * k / eps
+    }
+
+    /// u_k = C_μ^{1/4} k^{1/2} (m/s): the velocity scale of the wall functions.
+    #[inline]
+    pub fn wall_velocity_scale(&self, k: f64) -> f64 {
+        self.c_mu.powf(0.25) * k.max(0.0).sqrt()
+    }
+
+    /// y* where the linear and the log law meet, y = ln(E y)/κ (-):
+    /// 11.0 for κ = 0.41, E = 9. Below it (K2) is the viscous sublayer.
+    pub fn sublayer_edge(&self) -> f64 {
+        let mut y: f64 = 11.0;
+        for _ in 0..50 {
+            y = (self.e_wall * y).ln() / self.kappa;
+        }
+        y
+    }
+
+    /// Wall shear stress per unit density τ_w/ρ (m²/s²), eq (K2), with the
+    /// sign of u_P: the log law above the sublayer edge, the linear law
+    /// ν0 u_P/z_P below it (the two meet there, so τ_w is continuous).
+    pub fn wall_shear(&self, u_p: f64, k_p: f64, z_p: f64, nu: f64) -> f64 {
+        u_p * self.wall_friction_factor(k_p, z_p, nu)
+    }
+
+    /// τ_w / u_P (m/s) of (K2).
+    pub fn wall_friction_factor(&self, k_p: f64, z_p: f64, nu: f64) -> f64 {
+        let uk = self.wall_velocity_scale(k_p);
+        let ystar = z_p * uk / nu;
+        let laminar = nu / z_p;
+        if ystar <= self.sublayer_edge() {
+            laminar
+        } else {
+            (self.kappa * uk / (self.e_wall * ystar).ln()).max(laminar)
+        }
+    }
+
+    /// ε_P = u_k³/(κ z_P) (m²/s³) in the wall cell, eq (K3).
+    pub fn wall_dissipation(&self, k_p: f64, z_p: f64) -> f64 {
+        self.wall_velocity_scale(k_p).powi(3) / (self.kappa * z_p)
+    }
+
+    /// P_P = τ_w²/(κ u_k z_P) (m²/s³) in the wall cell, eq (K3).
+    pub fn wall_production(&self, tau_w: f64, k_p: f64, z_p: f64) -> f64 {
+        let uk = self.wall_velocity_scale(k_p).max(1e-300);
+        tau_w * tau_w / (self.kappa * uk * z_p)
+    }
+
+    /// ε_s = C_μ^{3/4} k_s^{3/2}/(κ a H') (m²/s³) at the free surface,
+    /// eq (K4); `column_height` = H' = H − z_b.
+    pub fn surface_dissipation(&self, k_s: f64, column_height: f64) -> f64 {
+        self.c_mu.powf(0.75) * k_s.max(0.0).powf(1.5)
+            / (self.kappa * self.surface_fraction * column_height)
+    }
+
+    /// Drag-zone sources (S_k (m²/s³), S_ε (m²/s⁴)) of eq (K5) for a drag
+    /// coefficient f_d (1/m) (0 outside the zone).
+    pub fn drag_sources(&self, f_d: f64, u: f64, k: f64, eps: f64) -> (f64, f64) {
+        let s_k = self.c_fk * f_d * u.abs().powi(3);
+        (s_k, self.c_fe * eps / k * s_k)
+    }
 }
 
 /// Drag of the bed grains, eq (1.3).

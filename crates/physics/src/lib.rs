@@ -3,7 +3,8 @@
 //! * [`case`]: the case definition (`cases/*.toml`), its parser, `--set`
 //!   overrides and validation. Entry point: [`Case::from_toml`] or
 //!   [`Case::paper`] for the embedded paper case.
-//! * [`closures`]: mixing length (Nezu–Rodi), SPS-Smagorinsky, laminar; the
+//! * [`closures`]: mixing length (Nezu–Rodi), SPS-Smagorinsky, laminar,
+//!   standard k-ε (constants, wall functions, surface and drag sources); the
 //!   bed-drag law and the linear shear law. Both solvers call these functions,
 //!   so the two models cannot drift apart.
 //! * [`io`]: atomic file writes used by every output path.
@@ -19,4 +20,4 @@ pub use case::{
     Case, CaseError, Init, Integrator, KernelCorrection, KernelKind, PressureGradient,
     TurbulenceModel, WallKind, BUNDLED_CASES, GRAIN_DERIVED_KEYS, PAPER_CASE_TOML,
 };
-pub use closures::{Closure, Drag};
+pub use closures::{Closure, Drag, KEpsilon};
