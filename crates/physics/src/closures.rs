@@ -431,6 +431,59 @@ mod tests {
         assert_relative_eq!(d.overlap_fraction(0.002, 0.006), 0.5);
     }
 
+    /// The k-ε building blocks: standard constants, the log-layer κ they
+    /// imply, the wall functions meeting the linear law continuously at the
+    /// sublayer edge, local equilibrium of the wall cell, and the
+    /// Celik–Rodi surface dissipation.
+    #[test]
+    fn k_epsilon_constants_and_wall_functions() {
+        let case = Case::paper()
+            .with_overrides(&["turbulence.model=k-epsilon"])
+            .unwrap();
+        let Closure::KEpsilon(ke) = case.closure() else {
+            panic!("not k-epsilon");
+        };
+        assert_eq!(
+            (ke.c_mu, ke.c1, ke.c2, ke.sigma_k, ke.sigma_e),
+            (0.09, 1.44, 1.92, 1.0, 1.3)
+        );
+        assert_relative_eq!(ke.log_layer_kappa(), 0.43267, max_relative = 1e-4);
+        let nu = 1e-6;
+        let y0 = ke.sublayer_edge();
+        assert_relative_eq!(y0, (ke.e_wall * y0).ln() / ke.kappa, max_relative = 1e-12);
+        // continuity of τ_w at y* = y0: z_P chosen so that y* = y0 exactly
+        let k = 0.01;
+        let uk = ke.wall_velocity_scale(k);
+        let zp = y0 * nu / uk;
+        let below = ke.wall_friction_factor(k, zp * (1.0 - 1e-9), nu);
+        let above = ke.wall_friction_factor(k, zp * (1.0 + 1e-9), nu);
+        assert_relative_eq!(below, above, max_relative = 1e-6);
+        // in the log layer with τ_w = u_k², P = ε (local equilibrium)
+        let zp = 100.0 * nu / uk;
+        let u = uk / ke.kappa * (ke.e_wall * 100.0f64).ln();
+        let tau = ke.wall_shear(u, k, zp, nu);
+        assert_relative_eq!(tau, uk * uk, max_relative = 1e-12);
+        assert_relative_eq!(
+            ke.wall_production(tau, k, zp),
+            ke.wall_dissipation(k, zp),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(
+            ke.surface_dissipation(k, 0.058),
+            0.09f64.powf(0.75) * 1e-3 / (0.41 * 0.07 * 0.058),
+            max_relative = 1e-12
+        );
+        let (sk, se) = ke.drag_sources(10.0, -0.2, k, 1e-3);
+        assert_relative_eq!(sk, 10.0 * 0.008);
+        assert_relative_eq!(se, 1.33 * 1e-3 / k * sk);
+        // SPH never sees it, but nothing downstream gets a NaN
+        assert!(case
+            .closure()
+            .stress_per_density(0.01, [0.0, 5.0, 0.0, 0.0])
+            .iter()
+            .all(|v| v.is_finite()));
+    }
+
     #[test]
     fn linear_shear_law() {
         let c = Case::paper();
