@@ -99,3 +99,39 @@ fn misspelt_model_lists_k_epsilon() {
         &["turbulence.model", "\"k-epsilon\""],
     );
 }
+
+#[test]
+fn calibrate_refuses_the_zero_reference_and_fits_the_drag() {
+    fails(
+        &[
+            "calibrate",
+            "--set",
+            KEPS,
+            "--key",
+            "turbulence.zero_reference",
+            "--discharge",
+            "0.015",
+            "--depth",
+            "0.05",
+        ],
+        2,
+        &["turbulence.zero_reference", "not used by", "k-epsilon"],
+    );
+    let dir = std::env::temp_dir().join(format!("roughbed-keps-cal-{}", std::process::id()));
+    let o = run(&[
+        "calibrate",
+        "--set",
+        KEPS,
+        "--key",
+        "bed.drag_coefficient",
+        "--discharge",
+        "0.015",
+        "--depth",
+        "0.05",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -88,6 +88,17 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             keys.join(", ")
         ))
     })?;
+    // the zero reference belongs to the mixing length; k-ε does not use it
+    // (docs/physics.md §2.1), so q cannot depend on it
+    if key == Key::ZeroReference && case.turbulence.model == physics::TurbulenceModel::KEpsilon {
+        return Err(InputError(format!(
+            "--key {}: not used by turbulence.model = \"k-epsilon\" (it is the zero of the \
+             mixing length); with k-epsilon calibrate bed.drag_coefficient or \
+             bed.roughness_height",
+            key.name()
+        ))
+        .into());
+    }
     let start = Instant::now();
     let (cal, data) = match (&args.gauged, args.discharge, args.depth) {
         (Some(path), None, None) => {
