@@ -58,7 +58,7 @@ fn log_slope(case: &Case, s: &Steady, lo: f64, hi: f64) -> (f64, usize) {
 /// (a) Log law. In the inner layer of the smooth-wall channel,
 /// 300 ν0/u* < z − z_b < 0.05 H' (above the wall cell and its neighbours,
 /// where the stress is within 5 % of u*²), the slope du/d ln z is within
-/// 2 % of u*/κ with κ = 0.41. The 2 % is the target; it holds
+/// 2 % of u*/κ with κ = 0.41 (the target of docs/validation.md §8); it holds
 /// here (measured −1.1 % and −1.3 % on 200 and 800 cells: grid-converged
 /// to 0.2 %), and it is not the ideal constant-stress value
 /// u*/κ_ε, κ_ε = sqrt((C_2ε − C_1ε) σ_ε sqrt(C_μ)) = 0.433, because the

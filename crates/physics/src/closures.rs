@@ -264,7 +264,7 @@ impl KEpsilon {
     }
 
     /// y* where the linear and the log law meet, y = ln(E y)/κ (-):
-    /// 11.0 for κ = 0.41, E = 9. Below it (K2) is the viscous sublayer.
+    /// 11.27 for κ = 0.41, E = 9. Below it (K2) is the viscous sublayer.
     pub fn sublayer_edge(&self) -> f64 {
         let mut y: f64 = 11.0;
         for _ in 0..50 {
@@ -451,6 +451,7 @@ mod tests {
         let nu = 1e-6;
         let y0 = ke.sublayer_edge();
         assert_relative_eq!(y0, (ke.e_wall * y0).ln() / ke.kappa, max_relative = 1e-12);
+        assert_relative_eq!(y0, 11.2659, max_relative = 1e-4);
         // continuity of τ_w at y* = y0: z_P chosen so that y* = y0 exactly
         let k = 0.01;
         let uk = ke.wall_velocity_scale(k);
