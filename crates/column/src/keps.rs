@@ -451,6 +451,26 @@ impl KepsSystem {
         a / self.scale_u + b / sc.k + c / sc.e
     }
 
+    /// Round-off floor of [`KepsSystem::norm`] at x (-): the rounding
+    /// error of the fluxes, which are differences of nearly equal values,
+    /// 4 ε_mach Σ_f D_f/δ_f (|a_f| + |a_{f−1}|) for a = u, k, ε with their
+    /// diffusivities D_f, each scaled as in the norm, plus 8 ε_mach N (as
+    /// `System::norm_floor` of the algebraic closures).
+    fn norm_floor(&self, x: &[f64], sc: Scales) -> f64 {
+        let n = self.cells();
+        let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+        for f in 1..n {
+            let w = self.weight[f];
+            let nut = (1.0 - w) * self.nut_cell(x, f - 1) + w * self.nut_cell(x, f);
+            let inv = self.inv_dist[f];
+            a += (self.nu + nut) * inv * (x[iu(f)].abs() + x[iu(f - 1)].abs());
+            b += (self.nu + nut / self.ke.sigma_k) * inv * (x[ik(f)].exp() + x[ik(f - 1)].exp());
+            c += (self.nu + nut / self.ke.sigma_e) * inv * (x[ie(f)].exp() + x[ie(f - 1)].exp());
+        }
+        4.0 * f64::EPSILON * (a / self.scale_u + b / sc.k + c / sc.e)
+            + 8.0 * f64::EPSILON * n as f64
+    }
+
     /// Central-difference Jacobian of [`KepsSystem::eval`] into the CSC
     /// values (three colours per variable: a residual row of cell i sees
     /// only cells i−1, i, i+1).
@@ -696,8 +716,9 @@ impl KepsSystem {
         let mut dtau = 1e-2 * t_turn;
         let mut history = vec![res];
         let mut stalls = 0usize;
+        let mut floor = self.norm_floor(x, sc);
         for it in 0..MAX_PSEUDO_STEPS {
-            if res <= tolerance {
+            if res <= tolerance.max(floor) {
                 return Ok(NewtonReport {
                     iterations: it,
                     residual: res,
@@ -724,8 +745,9 @@ impl KepsSystem {
                 history.push(res);
                 continue;
             }
-            // round-off level: a Newton step that no longer reduces a tiny residual
-            if newton && res < 1e3 * tolerance.max(1e-13) && res_t >= 0.5 * res {
+            // round-off level: a Newton step that no longer halves a
+            // residual within 10 × the floor (or the tolerance)
+            if newton && res < 10.0 * tolerance.max(floor) && res_t >= 0.5 * res {
                 x.copy_from_slice(&trial);
                 let res_final = res.min(res_t);
                 history.push(res_t);
@@ -738,6 +760,7 @@ impl KepsSystem {
             }
             stalls = 0;
             x.copy_from_slice(&trial);
+            floor = self.norm_floor(x, sct);
             std::mem::swap(&mut r, &mut rt);
             // pseudo-time step control: grow by the residual ratio (at
             // least 1.2) after a full step, so a slowly evolving transient
@@ -777,8 +800,9 @@ impl KepsSystem {
         let mut rt = vec![0.0; dim];
         let sc = self.eval(x, Some(tr), &mut r);
         let mut res = self.norm(&r, sc);
+        let mut floor = self.norm_floor(x, sc);
         for it in 0..MAX_STEP_ITERATIONS {
-            if res <= tolerance {
+            if res <= tolerance.max(floor) {
                 return Ok(it);
             }
             if !res.is_finite() {
@@ -796,14 +820,15 @@ impl KepsSystem {
                 let res_t = self.norm(&rt, sct);
                 if res_t.is_finite() && res_t <= (1.0 - 1e-4 * alpha) * res {
                     x.copy_from_slice(&trial);
+                    floor = self.norm_floor(x, sct);
                     std::mem::swap(&mut r, &mut rt);
                     res = res_t;
                     break;
                 }
                 alpha *= 0.5;
                 if alpha < 1e-6 {
-                    // the round-off level of a tiny residual counts as converged
-                    if res < 1e3 * tolerance.max(1e-13) {
+                    // within 10 × the round-off floor counts as converged
+                    if res < 10.0 * tolerance.max(floor) {
                         return Ok(it + 1);
                     }
                     return Err(ColumnError::NotConverged {
@@ -814,7 +839,7 @@ impl KepsSystem {
                 }
             }
         }
-        if res <= tolerance {
+        if res <= tolerance.max(floor) {
             return Ok(MAX_STEP_ITERATIONS);
         }
         Err(ColumnError::NotConverged {
