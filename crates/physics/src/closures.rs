@@ -20,9 +20,6 @@
 
 use crate::case::{Case, TurbulenceModel};
 
-/// Default von Kármán constant.
-pub const KAPPA: f64 = 0.41;
-
 /// A turbulence closure with its constants resolved from a case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Closure {

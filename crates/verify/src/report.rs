@@ -162,10 +162,11 @@ impl Check {
     }
 }
 
-/// One-line reasons of the failed *gating* checks, in order.
-pub fn reasons(checks: &[Check]) -> Vec<String> {
+/// One-line reasons of the failed *gating* checks, in order (the one
+/// definition: [`Report::reasons`] calls it too).
+pub fn reasons<'a>(checks: impl IntoIterator<Item = &'a Check>) -> Vec<String> {
     checks
-        .iter()
+        .into_iter()
         .filter(|c| c.gate)
         .filter_map(Check::reason)
         .collect()
@@ -304,10 +305,7 @@ impl Report {
 
     /// One-line reasons of the failed gating checks.
     pub fn reasons(&self) -> Vec<String> {
-        self.failures()
-            .into_iter()
-            .filter_map(Check::reason)
-            .collect()
+        reasons(self.checks())
     }
 
     /// The report as Markdown.

@@ -1,4 +1,4 @@
-//! Sanity run: `cargo run --release -p roughbed-sph --example sanity -- [--set k=v ...] [--t-end T]`.
+//! Sanity run: `cargo run --release -p roughbed-verify --example sanity -- [--set k=v ...] [--t-end T]`.
 //! Starts from init_scale × the 1-D profile and prints q(t) against the 1-D q.
 use std::time::Instant;
 
