@@ -143,7 +143,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
 
     // start independence (the 1.15x run above)
     let (z, u_low) = read_profile(&dir.join("sph-default").join("profile.csv"));
-    let top = case.flow.depth - 2.0 * case.smoothing_length();
+    let top = case.surface_band();
     let keep: Vec<usize> = (0..z.len()).filter(|&k| z[k] > 0.0 && z[k] < top).collect();
     let a: Vec<f64> = keep.iter().map(|&k| up.output.profile.u[k]).collect();
     let b: Vec<f64> = keep.iter().map(|&k| u_low[k]).collect();

@@ -232,10 +232,7 @@ fn table(case: &Case, points: &[RatingPoint], given: &str) -> String {
 pub(crate) fn bed_lines(case: &Case) -> Vec<RefLine> {
     let mut v = vec![RefLine::new("bed z_b", case.bed.level)];
     if case.bed.roughness_height > 0.0 && case.bed.drag_coefficient > 0.0 {
-        v.push(RefLine::new(
-            "drag-zone top",
-            case.bed.level + case.bed.roughness_height,
-        ));
+        v.push(RefLine::new("drag-zone top", case.drag_top()));
     }
     if case.bed.level < 0.0 {
         v.push(RefLine::new("datum z = 0", 0.0));

@@ -326,7 +326,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         (true, true) => "not steady",
     };
     let pf = &res.plane_flux;
-    let mid = 0.5 * (case.bed.level + case.bed.roughness_height + case.flow.depth);
+    let mid = 0.5 * (case.drag_top() + case.flow.depth);
     let k = (0..pf.z.len())
         .min_by(|&a, &b| {
             (pf.z[a] - mid)

@@ -106,10 +106,11 @@ pub const MAX_DEPTH: f64 = 1e3;
 /// Lowest admissible free-surface level (m): above the bed, the drag-zone
 /// top and the mixing-length zero reference.
 pub(crate) fn min_depth(case: &Case) -> f64 {
-    let floor = (case.bed.level + case.bed.roughness_height)
+    let floor = case
+        .drag_top()
         .max(case.turbulence.zero_reference)
         .max(case.bed.level);
-    let scale = (case.flow.depth - case.bed.level).abs().max(1e-6);
+    let scale = case.column_height().abs().max(1e-6);
     floor + 1e-6 * scale
 }
 

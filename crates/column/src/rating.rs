@@ -115,7 +115,7 @@ pub fn check_depth(case: &Case, depth: f64) -> Result<(), ColumnError> {
             allowed: format!(
                 "allowed {lo:.6e} <= depth <= {hi} m (above the drag-zone top bed.level + \
                  bed.roughness_height = {:.6e} m and turbulence.zero_reference = {:.6e} m)",
-                case.bed.level + case.bed.roughness_height,
+                case.drag_top(),
                 case.turbulence.zero_reference
             ),
         })

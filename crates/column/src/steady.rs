@@ -541,7 +541,7 @@ const GOLDEN_STEPS: usize = 24;
 /// [`FIT_POINTS`] points, evenly spaced in index); κ = u*_datum / A, z0 = e^{−B/A}.
 pub fn fit_log_law(case: &Case, grid: &Grid, u: &[f64], u_star_datum: f64) -> Option<LogLaw> {
     let zb = case.bed.level;
-    let height = case.flow.depth - zb;
+    let height = case.column_height();
     let drag = case.drag();
     let top = if drag.coefficient > 0.0 { drag.top } else { zb };
     let z_from = top.max(zb + 0.05 * height);

@@ -184,6 +184,14 @@ pub struct Bed {
     pub roughness_height: f64,
 }
 
+impl Bed {
+    /// z_b + R_k (m): top of the drag zone (exclusive), docs/physics.md §1.
+    /// The one definition: [`Case::drag_top`] and [`crate::Drag::top`] are this.
+    pub fn drag_top(&self) -> f64 {
+        self.level + self.roughness_height
+    }
+}
+
 /// `[turbulence]`: the closure and its constants.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Turbulence {
@@ -540,6 +548,25 @@ impl Case {
         self.sph.smoothing_ratio * self.sph.particle_spacing
     }
 
+    /// 2h (m): radius of the SPH kernel support (both kernels vanish beyond
+    /// it, docs/sph.md §2).
+    pub fn support(&self) -> f64 {
+        2.0 * self.smoothing_length()
+    }
+
+    /// z_b + R_k (m): top of the drag zone (exclusive), [`Bed::drag_top`].
+    pub fn drag_top(&self) -> f64 {
+        self.bed.drag_top()
+    }
+
+    /// H − 2h (m): bottom of the surface band, the layer within one kernel
+    /// support of the free surface where the SPH kernel is truncated. The
+    /// SPH-vs-1-D comparisons (E_u, E_τ, the mid-depth band) use only
+    /// z < H − 2h (docs/validation.md §1).
+    pub fn surface_band(&self) -> f64 {
+        self.flow.depth - self.support()
+    }
+
     /// One line naming the SPH scheme (kernel, pressure term, correction,
     /// shifting, δ-SPH, wall), for reports.
     pub fn scheme_summary(&self) -> String {
@@ -632,7 +659,7 @@ impl Case {
                 ),
             ));
         }
-        let support = 2.0 * self.smoothing_length();
+        let support = self.support();
         if sph.length < 2.0 * support {
             return Err(invalid(
                 "sph.length",
@@ -670,7 +697,7 @@ impl Case {
             roughness_height: r.num("bed.roughness_height", Closed(0.0), Closed(1e3), "m")?,
         };
         let height = flow.depth - bed.level;
-        if bed.level + bed.roughness_height >= flow.depth {
+        if bed.drag_top() >= flow.depth {
             return Err(r.invalid(
                 "bed.roughness_height",
                 format!(
@@ -695,7 +722,7 @@ impl Case {
         // of the drag zone only viscosity carries the stress into the zone and
         // the flow above slides on a viscous film (U of 5-100 m/s on the
         // paper and field cases). docs/physics.md §1, docs/usage.md §1.1.
-        let top = bed.level + bed.roughness_height;
+        let top = bed.drag_top();
         let zm = turbulence.zero_reference;
         if turbulence.model == TurbulenceModel::MixingLength
             && (zm >= top && !(bed.roughness_height == 0.0 && zm == bed.level))
@@ -1313,6 +1340,20 @@ mod tests {
                 .wall_layers(),
             5
         );
+    }
+
+    /// The named levels of the paper case (cases/kazemi2017.toml:
+    /// z_b = -8 mm, R_k = 12 mm, H = 50 mm; d_p = 2 mm, h = 2 d_p).
+    #[test]
+    fn named_levels_of_the_paper_case() {
+        let c = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.002", "sph.smoothing_ratio=2"])
+            .unwrap();
+        assert_eq!(c.support(), 0.008);
+        assert!((c.drag_top() - 0.004).abs() < 1e-15);
+        assert_eq!(c.drag().top, c.drag_top());
+        assert!((c.surface_band() - 0.042).abs() < 1e-15);
+        assert!(c.surface_band() < c.flow.depth && c.drag_top() < c.surface_band());
     }
 
     /// Only d_s = 24 mm given: the derived geometry is the paper's Table 2

@@ -332,7 +332,7 @@ impl Drag {
         Drag {
             coefficient: case.bed.drag_coefficient / (2.0 * case.bed.grain_diameter),
             bottom: case.bed.level,
-            top: case.bed.level + case.bed.roughness_height,
+            top: case.drag_top(),
         }
     }
 

@@ -35,7 +35,7 @@ fn check_valid(c: &Case) {
         "non-finite value in {c:?}"
     );
     assert!(c.flow.depth > 0.0 && c.bed.level < c.flow.depth);
-    assert!(c.bed.level + c.bed.roughness_height < c.flow.depth);
+    assert!(c.drag_top() < c.flow.depth);
     assert!(c.turbulence.zero_reference >= c.bed.level);
     assert!(c.turbulence.zero_reference < c.flow.depth);
     if c.check_sph().is_ok() {

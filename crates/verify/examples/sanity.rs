@@ -77,10 +77,7 @@ fn main() {
             let mut num = 0.0;
             let mut den = 0.0;
             for (k, z) in o.profile.z.iter().enumerate() {
-                if *z > 0.0
-                    && *z < case.flow.depth - 2.0 * case.smoothing_length()
-                    && o.profile.u[k].is_finite()
-                {
+                if *z > 0.0 && *z < case.surface_band() && o.profile.u[k].is_finite() {
                     let u1 = steady.velocity_at(*z);
                     num += (o.profile.u[k] - u1).powi(2);
                     den += u1 * u1;

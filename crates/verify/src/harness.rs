@@ -238,8 +238,8 @@ impl Reference {
 /// Mid-depth band used for stress shares: the middle half of the region
 /// between the drag-zone top and H − 2h (m).
 pub fn mid_band(case: &Case) -> (f64, f64) {
-    let lo = case.bed.level + case.bed.roughness_height;
-    let hi = case.flow.depth - 2.0 * case.smoothing_length();
+    let lo = case.drag_top();
+    let hi = case.surface_band();
     let w = hi - lo;
     (lo + 0.25 * w, lo + 0.75 * w)
 }
@@ -442,9 +442,8 @@ pub fn measure(
     out: &sph::RunOutput,
     average_from: f64,
 ) -> Result<RunMetrics, HarnessError> {
-    let h = case.smoothing_length();
-    let depth = case.flow.depth;
-    let drag_top = case.bed.level + case.bed.roughness_height;
+    let surface_band = case.surface_band();
+    let drag_top = case.drag_top();
     let u1 = reference.interpolator()?;
     let pr = &out.profile;
     // Compare each bin at the mean height of its particle samples, not at
@@ -452,7 +451,10 @@ pub fn measure(
     // rows in 4 mm bins), and in the near-bed shear the offset alone would
     // bias E_u by several per cent.
     let zs = sample_heights(pr);
-    let e_u: BinnedError = metric("E_u", metrics::e_u(&zs, &pr.u, &|z| u1.eval(z), depth, h))?;
+    let e_u: BinnedError = metric(
+        "E_u",
+        metrics::e_u(&zs, &pr.u, &|z| u1.eval(z), surface_band),
+    )?;
     // The 1-D transient from the same start, averaged over the same window.
     let t_end = out.stats.t;
     let n_avg = 8;
@@ -477,7 +479,7 @@ pub fn measure(
                 transient[i]
             },
             0.0,
-            depth - 2.0 * h,
+            surface_band,
         ),
     )?
     .value;
@@ -485,17 +487,17 @@ pub fn measure(
     let pf = &out.plane_flux;
     let e_tau_total = metric(
         "E_tau (plane flux)",
-        metrics::e_tau(&pf.z, &pf.total, &lin, drag_top, depth, h),
+        metrics::e_tau(&pf.z, &pf.total, &lin, drag_top, surface_band),
     )?
     .value;
     let e_tau_bins = metric(
         "E_tau (bins)",
-        metrics::e_tau(&zs, &pr.tau_total, &lin, drag_top, depth, h),
+        metrics::e_tau(&zs, &pr.tau_total, &lin, drag_top, surface_band),
     )?
     .value;
     let e_tau_model = metric(
         "E_tau (model)",
-        metrics::e_tau(&zs, &pr.tau_model, &lin, drag_top, depth, h),
+        metrics::e_tau(&zs, &pr.tau_model, &lin, drag_top, surface_band),
     )?
     .value;
     let (lo, hi) = mid_band(case);
@@ -1172,13 +1174,7 @@ pub fn sweep(
         let p = &st.profile;
         let e = metric(
             "E_u (1-D)",
-            metrics::e_u(
-                &p.z,
-                &p.u,
-                &|z| u1.eval(z),
-                c.flow.depth,
-                c.smoothing_length(),
-            ),
+            metrics::e_u(&p.z, &p.u, &|z| u1.eval(z), c.surface_band()),
         )?;
         plans.push(RunPlan {
             label: label.clone(),

@@ -212,24 +212,22 @@ pub fn binned_relative_l2(
 /// E_u, eq (4.1): SPH velocity `u_sph` (m/s) at bin centres `z` (m) against
 /// the 1-D reference `u_ref(z)` (m/s), over bins with 0 < z < H − 2h.
 ///
-/// * `depth` — H (m), free-surface level above the datum;
-/// * `h` — SPH smoothing length (m).
+/// * `surface_band` — H − 2h (m), [`physics::Case::surface_band`].
 pub fn e_u(
     z: &[f64],
     u_sph: &[f64],
     u_ref: &dyn Fn(f64) -> f64,
-    depth: f64,
-    h: f64,
+    surface_band: f64,
 ) -> Result<BinnedError, MetricError> {
-    binned_relative_l2(z, u_sph, u_ref, 0.0, depth - 2.0 * h)
+    binned_relative_l2(z, u_sph, u_ref, 0.0, surface_band)
 }
 
 /// E_τ, eq (4.2): SPH shear stress `tau_sph` (Pa) at bin centres `z` (m)
 /// against the linear law `tau_lin(z)` (Pa), over bins above the drag zone and
 /// below the surface layer, `drag_top < z < H − 2h`.
 ///
-/// * `drag_top` — z_b + R_k (m), top of the drag zone;
-/// * `depth` — H (m); `h` — SPH smoothing length (m).
+/// * `drag_top` — z_b + R_k (m), [`physics::Case::drag_top`];
+/// * `surface_band` — H − 2h (m), [`physics::Case::surface_band`].
 ///
 /// Use it for the total stress and for the modelled turbulent stress
 /// separately (docs/validation.md §1).
@@ -238,10 +236,9 @@ pub fn e_tau(
     tau_sph: &[f64],
     tau_lin: &dyn Fn(f64) -> f64,
     drag_top: f64,
-    depth: f64,
-    h: f64,
+    surface_band: f64,
 ) -> Result<BinnedError, MetricError> {
-    binned_relative_l2(z, tau_sph, tau_lin, drag_top, depth - 2.0 * h)
+    binned_relative_l2(z, tau_sph, tau_lin, drag_top, surface_band)
 }
 
 /// Piecewise-linear interpolant of nodal values, e.g. the 1-D profile, for
@@ -469,7 +466,7 @@ mod tests {
         let u_ref = |z: f64| 10.0 * z;
         // in window: 0.01, 0.02, 0.03, 0.035 (0.035 is NaN: empty bin, skipped)
         let u = [99.0, 99.0, 0.11, 0.2, 0.3, f64::NAN, 99.0, 99.0];
-        let e = e_u(&z, &u, &u_ref, 0.05, 0.005).unwrap();
+        let e = e_u(&z, &u, &u_ref, 0.05 - 2.0 * 0.005).unwrap();
         assert_eq!(e.bins, 3);
         assert_eq!(e.skipped, 1);
         // ‖(0.01, 0, 0)‖ / ‖(0.1, 0.2, 0.3)‖ = 0.01 / sqrt(0.14)
@@ -483,20 +480,25 @@ mod tests {
         let z = [0.001, 0.003, 0.005, 0.025, 0.044, 0.046];
         let lin = |z: f64| 2.0 * (0.05 - z);
         let tau: Vec<f64> = z.iter().map(|&z| lin(z) * 1.1).collect();
-        let e = e_tau(&z, &tau, &lin, 0.004, 0.05, 0.0026).unwrap();
+        let e = e_tau(&z, &tau, &lin, 0.004, 0.05 - 2.0 * 0.0026).unwrap();
         assert_eq!(e.bins, 3);
         assert_abs_diff_eq!(e.value, 0.1, epsilon = 1e-12);
     }
 
     #[test]
     fn binned_no_bins_is_error() {
-        let r = e_u(&[0.045, 0.049], &[1.0, 1.0], &|_| 1.0, 0.05, 0.005);
+        let r = e_u(&[0.045, 0.049], &[1.0, 1.0], &|_| 1.0, 0.05 - 2.0 * 0.005);
         assert!(matches!(r, Err(MetricError::NoBins { skipped: 0, .. })));
-        let r = e_u(&[0.01, 0.02], &[f64::NAN, f64::NAN], &|_| 1.0, 0.05, 0.005);
+        let r = e_u(
+            &[0.01, 0.02],
+            &[f64::NAN, f64::NAN],
+            &|_| 1.0,
+            0.05 - 2.0 * 0.005,
+        );
         assert!(matches!(r, Err(MetricError::NoBins { skipped: 2, .. })));
-        let r = e_u(&[0.01], &[1.0], &|_| 0.0, 0.05, 0.005);
+        let r = e_u(&[0.01], &[1.0], &|_| 0.0, 0.05 - 2.0 * 0.005);
         assert!(matches!(r, Err(MetricError::ZeroReference { .. })));
-        let r = e_u(&[0.01], &[1.0], &|_| f64::NAN, 0.05, 0.005);
+        let r = e_u(&[0.01], &[1.0], &|_| f64::NAN, 0.05 - 2.0 * 0.005);
         assert!(matches!(r, Err(MetricError::NonFinite { .. })));
     }
 
@@ -517,7 +519,7 @@ mod tests {
         let it = Interpolator::new(&[-0.01, 0.05], &[0.0, 0.6]).unwrap();
         let z = [0.005, 0.015, 0.025];
         let u: Vec<f64> = z.iter().map(|&z| 10.0 * (z + 0.01)).collect();
-        let e = e_u(&z, &u, &|z| it.eval(z), 0.05, 0.002).unwrap();
+        let e = e_u(&z, &u, &|z| it.eval(z), 0.05 - 2.0 * 0.002).unwrap();
         assert_abs_diff_eq!(e.value, 0.0, epsilon = 1e-14);
         // reference outside its nodes is an error, not a silent extrapolation
         let r = e_u(
@@ -528,8 +530,7 @@ mod tests {
                     .unwrap()
                     .eval(z)
             },
-            0.05,
-            0.001,
+            0.05 - 2.0 * 0.001,
         );
         assert!(matches!(r, Err(MetricError::NonFinite { .. })));
     }

@@ -249,10 +249,10 @@ impl Levels {
     pub fn from_case(case: &physics::Case) -> Levels {
         Levels {
             bed: case.bed.level,
-            drag_top: case.bed.level + case.bed.roughness_height,
+            drag_top: case.drag_top(),
             datum: 0.0,
             surface: case.flow.depth,
-            surface_layer: Some(case.flow.depth - 2.0 * case.smoothing_length()),
+            surface_layer: Some(case.surface_band()),
             zero_reference: case.turbulence.zero_reference,
         }
     }

@@ -55,8 +55,7 @@ fn mixing_length() -> &'static (Case, sph::RunOutput) {
 fn plane_flux_total_matches_linear_law() {
     let (c, out) = mixing_length();
     let pf = &out.plane_flux;
-    let top_drag = c.bed.level + c.bed.roughness_height;
-    let h = c.smoothing_length();
+    let top_drag = c.drag_top();
     // unsteady term ρ0 d/dt ∫_z^H ⟨u⟩ dz from the drift windows
     let dp = c.sph.particle_spacing;
     let windows: Vec<&sph::WindowProfile> = out
@@ -89,7 +88,7 @@ fn plane_flux_total_matches_linear_law() {
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..pf.z.len() {
         let z = pf.z[k];
-        if z < top_drag || z > c.flow.depth - 2.0 * h {
+        if z < top_drag || z > c.surface_band() {
             continue;
         }
         let unsteady = c.flow.density * rate_above(k);
