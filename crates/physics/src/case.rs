@@ -510,12 +510,7 @@ impl Case {
 
     /// A stable 64-bit FNV-1a hash of the resolved case (for checkpoints).
     pub fn hash(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.to_toml().bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        h
+        crate::numeric::fnv1a(self.to_toml().as_bytes())
     }
 
     /// H' = H − z_b (m): water-column height above the bed.

@@ -8,6 +8,7 @@
 //!   bed-drag law and the linear shear law. Both solvers call these functions,
 //!   so the two models cannot drift apart.
 //! * [`io`]: atomic file writes used by every output path.
+//! * [`numeric`]: the least-squares line and the FNV-1a hash, defined once.
 //!
 //! Units are SI throughout (m, s, kg, Pa); the unit of every field is in its
 //! doc comment.
@@ -15,6 +16,7 @@
 pub mod case;
 pub mod closures;
 pub mod io;
+pub mod numeric;
 
 pub use case::{
     Case, CaseError, Init, Integrator, KernelCorrection, KernelKind, PressureGradient,

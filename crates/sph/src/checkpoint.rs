@@ -14,6 +14,7 @@
 
 use std::path::Path;
 
+use physics::numeric::fnv1a;
 use physics::Case;
 
 use crate::averaging::{BinAccumulator, PlaneAccumulator, WindowAccumulator};
@@ -48,15 +49,6 @@ pub fn case_hash(case: &Case) -> u64 {
     c.sph.checkpoint_every = 0.0;
     c.sph.average_from = 0.0;
     c.hash()
-}
-
-fn fnv(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
 }
 
 struct Enc(Vec<u8>);
@@ -161,7 +153,7 @@ pub fn encode(case: &Case, s: &Snapshot) -> Vec<u8> {
     out.extend_from_slice(&payload);
     let mut summed = text;
     summed.extend_from_slice(&payload);
-    out.extend_from_slice(&fnv(&summed).to_le_bytes());
+    out.extend_from_slice(&fnv1a(&summed).to_le_bytes());
     out
 }
 
@@ -200,7 +192,7 @@ fn frame<'a>(bytes: &'a [u8], bad: &dyn Fn(String) -> SphError) -> Result<Frame<
             }
             let payload = &bytes[28..28 + len];
             let sum = u64::from_le_bytes(bytes[28 + len..].try_into().unwrap());
-            if sum != fnv(payload) {
+            if sum != fnv1a(payload) {
                 return Err(bad("checksum mismatch (corrupt file)".into()));
             }
             Ok(Frame {
@@ -228,7 +220,7 @@ fn frame<'a>(bytes: &'a [u8], bad: &dyn Fn(String) -> SphError) -> Result<Frame<
             let sum = u64::from_le_bytes(bytes[36 + tl + pl..].try_into().unwrap());
             let mut summed = text.to_vec();
             summed.extend_from_slice(payload);
-            if sum != fnv(&summed) {
+            if sum != fnv1a(&summed) {
                 return Err(bad("checksum mismatch (corrupt file)".into()));
             }
             let case_text = std::str::from_utf8(text)
@@ -523,7 +515,7 @@ mod tests {
         v1.extend_from_slice(&v2[12..20]);
         v1.extend_from_slice(&(payload.len() as u64).to_le_bytes());
         v1.extend_from_slice(payload);
-        v1.extend_from_slice(&fnv(payload).to_le_bytes());
+        v1.extend_from_slice(&fnv1a(payload).to_le_bytes());
         assert_eq!(decode(&case, &v1, "v1").unwrap(), s);
         assert_eq!(decode(&case, &v2, "v2").unwrap(), s);
     }

@@ -218,15 +218,10 @@ pub fn trend(history: &[HistoryRow], t0: f64) -> (f64, f64) {
     if r.len() < 3 {
         return (f64::NAN, f64::NAN);
     }
-    let n = r.len() as f64;
-    let tm = r.iter().map(|h| h.t).sum::<f64>() / n;
-    let qm = r.iter().map(|h| h.q).sum::<f64>() / n;
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for h in &r {
-        sxy += (h.t - tm) * (h.q - qm);
-        sxx += (h.t - tm) * (h.t - tm);
-    }
-    let slope = sxy / sxx;
+    let t: Vec<f64> = r.iter().map(|h| h.t).collect();
+    let q: Vec<f64> = r.iter().map(|h| h.q).collect();
+    let qm = q.iter().sum::<f64>() / q.len() as f64;
+    let slope = physics::numeric::fit_line(&t, &q).map_or(f64::NAN, |(s, _)| s);
     let span = r[r.len() - 1].t - r[0].t;
     (slope * span / qm, qm)
 }

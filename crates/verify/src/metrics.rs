@@ -342,19 +342,7 @@ pub fn share(
 
 /// Least-squares line y = intercept + slope·x.
 fn fit_line(x: &[f64], y: &[f64], what: &'static str) -> Result<(f64, f64), MetricError> {
-    let n = x.len() as f64;
-    let mx = x.iter().sum::<f64>() / n;
-    let my = y.iter().sum::<f64>() / n;
-    let (mut sxx, mut sxy) = (0.0, 0.0);
-    for (xi, yi) in x.iter().zip(y) {
-        sxx += (xi - mx) * (xi - mx);
-        sxy += (xi - mx) * (yi - my);
-    }
-    if sxx <= 0.0 || !sxx.is_finite() {
-        return Err(MetricError::Degenerate { what });
-    }
-    let slope = sxy / sxx;
-    Ok((slope, my - slope * mx))
+    physics::numeric::fit_line(x, y).ok_or(MetricError::Degenerate { what })
 }
 
 /// Observed order of convergence of errors under refinement.

@@ -79,11 +79,9 @@ fn plane_flux_total_matches_linear_law() {
                     .sum::<f64>()
             })
             .collect();
-        let n = m.len() as f64;
-        let (ta, ma) = (tm.iter().sum::<f64>() / n, m.iter().sum::<f64>() / n);
-        let sxy: f64 = tm.iter().zip(&m).map(|(t, v)| (t - ta) * (v - ma)).sum();
-        let sxx: f64 = tm.iter().map(|t| (t - ta) * (t - ta)).sum();
-        sxy / sxx
+        physics::numeric::fit_line(&tm, &m)
+            .expect("windows at distinct times")
+            .0
     };
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..pf.z.len() {
