@@ -24,7 +24,8 @@ use std::process::Command;
 
 use physics::Case;
 use serde_json::Value;
-use verify::harness::{self, Reference, RunPlan};
+use verify::measure::Reference;
+use verify::schedule::{self, RunPlan};
 
 fn quiet(_: &str, _: &sph::Progress) {}
 
@@ -70,11 +71,11 @@ fn quick_verify_default_paper_sps_and_start_independence() {
             .spawn()
             .unwrap(),
     );
-    let case = harness::quick_case(&Case::paper()).unwrap();
+    let case = schedule::quick_case(&Case::paper()).unwrap();
     // start independence: from 1.15x the same averaged profile results.
     let high = Reference::new(&case, 1.15, case.sph.t_end).unwrap();
-    let (average_from, t_end) = harness::timing(&case, &high);
-    let up = harness::cross_check(
+    let (average_from, t_end) = schedule::timing(&case, &high);
+    let up = schedule::cross_check(
         &RunPlan {
             label: "default from 1.15x".into(),
             case: case.clone(),
@@ -159,7 +160,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
 
 #[test]
 fn verification_fails_when_sph_drag_is_switched_off() {
-    let case = harness::quick_case(&Case::paper()).unwrap();
+    let case = schedule::quick_case(&Case::paper()).unwrap();
     let reference = Reference::new(&case, 1.0, 0.0).unwrap();
     // SPH without bed drag, 1-D with it: the SPH flow accelerates away from
     // the reference. A short run is enough to see it.
@@ -173,8 +174,8 @@ fn verification_fails_when_sph_drag_is_switched_off() {
         threads: None,
         out_dir: None,
     };
-    let r = harness::cross_check(&p, &reference, &mut quiet).unwrap();
-    let checks = harness::checks(&case, &r.metrics);
+    let r = schedule::cross_check(&p, &reference, &mut quiet).unwrap();
+    let checks = verify::targets::verify_checks(&case, &r.metrics);
     let reasons = verify::report::reasons(&checks);
     println!("drag off: {:?}; reasons {reasons:?}", r.metrics);
     assert!(

@@ -2,10 +2,7 @@
 
 use std::path::PathBuf;
 
-use verify::harness::{self, Scheme};
-use verify::metrics;
-use verify::plots::{self, ConvergencePlot, ConvergenceSeries};
-use verify::report::{markdown_table, Check, Report};
+use verify::schedule::Scheme;
 
 use super::progress::SphBars;
 use super::{out_dir, CaseArgs, InputError, ToleranceFailed, Verbosity};
@@ -85,7 +82,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let dir = out_dir(args.out.as_deref(), "converge", &case)?;
     let mut bars = SphBars::new(v);
-    let rows = harness::converge(
+    let outcome = verify::studies::converge::converge(
         &case,
         &args.spacings,
         &schemes,
@@ -95,113 +92,11 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         &mut |l, p| bars.update(l, p),
     )?;
     bars.finish();
-    let mut report = Report::new(format!("roughbed converge — {}", case.name));
-    report.setting(
-        "start",
-        format!("{} × steady 1-D profile", args.start_scale),
-    );
-    let headers = [
-        "scheme",
-        "d_p (m)",
-        "E_u",
-        "E_u vs transient",
-        "E_τ plane total",
-        "E_τ model",
-        "q/q_1d",
-        "trend",
-        "pressure share (mid)",
-        "ν_num (mid) m²/s",
-        "steps",
-        "t_end s",
-        "µs/step",
-        "wall s per physical s",
-        "wall s",
-    ];
-    let table: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| {
-            let m = &r.metrics;
-            vec![
-                r.scheme.clone(),
-                format!("{}", r.dp),
-                format!("{:.4}", m.e_u),
-                format!("{:.4}", m.e_u_transient),
-                format!("{:.4}", m.e_tau_total),
-                format!("{:.4}", m.e_tau_model),
-                format!("{:.4}", m.q_ratio),
-                format!("{:.2e}", m.trend),
-                format!("{:.3}", m.pressure_share_mid),
-                format!("{:.2e}", m.nu_numerical_mid),
-                r.steps.to_string(),
-                format!("{:.1}", r.t_end),
-                format!("{:.0}", 1e6 * r.wall_seconds / r.steps.max(1) as f64),
-                format!("{:.1}", r.wall_seconds / r.t_end),
-                format!("{:.1}", r.wall_seconds),
-            ]
-        })
-        .collect();
-    report.table("Errors under refinement", &headers, &table);
-    targets(&mut report, &rows);
-    let mut series = Vec::new();
-    for s in &schemes {
-        let mine: Vec<_> = rows.iter().filter(|r| r.scheme == s.label).collect();
-        let dp: Vec<f64> = mine.iter().map(|r| r.dp).collect();
-        let eu: Vec<f64> = mine.iter().map(|r| r.metrics.e_u).collect();
-        let et: Vec<f64> = mine.iter().map(|r| r.metrics.e_tau_total).collect();
-        if dp.len() >= 2 {
-            for (what, e) in [("E_u", &eu), ("E_τ", &et)] {
-                let order = metrics::observed_order(&dp, e)
-                    .map(|o| o.order)
-                    .unwrap_or(f64::NAN);
-                report.metric(
-                    format!("observed order of {what} ({})", s.label),
-                    format!("{order:.2}"),
-                );
-                let check = Check::condition(
-                    format!("{what} decreases under refinement ({})", s.label),
-                    metrics::decreasing(e),
-                    format!(
-                        "{:?}",
-                        e.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()
-                    ),
-                );
-                // only the case's own (default) scheme must converge; the
-                // others (the paper's plain form above all) are reported
-                report.check(if s.label == "default" {
-                    check
-                } else {
-                    check.target()
-                });
-            }
-        }
-        series.push(ConvergenceSeries {
-            label: format!("E_u {}", s.label),
-            dp: dp.clone(),
-            err: eu,
-        });
-        series.push(ConvergenceSeries {
-            label: format!("E_τ {}", s.label),
-            dp,
-            err: et,
-        });
-    }
-    let svg = plots::convergence_svg(&ConvergencePlot {
-        title: format!("{}: SPH error vs particle spacing", case.name),
-        series,
-        reference_slopes: vec![1.0, 2.0],
-    })?;
-    plots::save_svg(&dir.join("convergence.svg"), &svg)?;
-    report.image("E_u and E_τ vs d_p", "convergence.svg");
-    report.write(&dir.join("report.md"))?;
-    super::write_file(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&rows)?.as_bytes(),
-    )?;
     if v != Verbosity::Quiet {
-        println!("{}", markdown_table(&headers, &table));
+        println!("{}", outcome.table_markdown());
         println!("report: {}", dir.join("report.md").display());
     }
-    let reasons = report.reasons();
+    let reasons = outcome.reasons();
     if reasons.is_empty() {
         Ok(())
     } else {
@@ -209,59 +104,5 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             eprintln!("FAIL: {r}");
         }
         Err(ToleranceFailed(format!("{} convergence check(s) failed", reasons.len())).into())
-    }
-}
-
-/// The targets of docs/validation.md §1 for the default scheme, reported (not gating):
-/// E_u ≤ 0.05 at 4 mm and ≤ 0.03 at 2 mm, pressure-pair share of mid-depth
-/// shear ≤ 10 % at 2 mm, plane-flux total within 5 % of ρgS0(H − z), and a
-/// cost per physical second at most 2× the `paper` scheme's at the same d_p.
-fn targets(report: &mut Report, rows: &[harness::ConvergeRow]) {
-    let near = |a: f64, b: f64| (a - b).abs() < 1e-9;
-    for r in rows.iter().filter(|r| r.scheme == "default") {
-        let mm = r.dp * 1e3;
-        let m = &r.metrics;
-        let bound = if near(r.dp, 0.004) {
-            Some(0.05)
-        } else if near(r.dp, 0.002) {
-            Some(0.03)
-        } else {
-            None
-        };
-        if let Some(b) = bound {
-            report.check(Check::at_most(format!("E_u at d_p = {mm} mm"), m.e_u, b).target());
-        }
-        if near(r.dp, 0.002) {
-            report.check(
-                Check::at_most(
-                    format!("pressure-pair share of mid-depth shear at d_p = {mm} mm"),
-                    m.pressure_share_mid,
-                    0.10,
-                )
-                .target(),
-            );
-        }
-        report.check(
-            Check::at_most(
-                format!("E_τ plane-flux total at d_p = {mm} mm"),
-                m.e_tau_total,
-                0.05,
-            )
-            .target(),
-        );
-        if let Some(p) = rows
-            .iter()
-            .find(|p| p.scheme == "paper" && near(p.dp, r.dp))
-        {
-            let ratio = (r.wall_seconds / r.t_end) / (p.wall_seconds / p.t_end);
-            report.check(
-                Check::at_most(
-                    format!("cost per physical second / paper scheme's at d_p = {mm} mm"),
-                    ratio,
-                    2.0,
-                )
-                .target(),
-            );
-        }
     }
 }

@@ -86,9 +86,10 @@ struct Summary<'a> {
     /// m^2/s
     q_1d: Option<f64>,
     stats: &'a sph::RunStats,
-    /// Share of the plane-flux total carried by pressure pairs at mid-depth.
+    /// Share of the plane-flux total carried by pressure pairs over the
+    /// mid-depth band (docs/validation.md §1, verify::measure).
     pressure_share_mid_depth: f64,
-    /// m^2/s
+    /// m^2/s, mean over the same band
     nu_numerical_mid_depth: f64,
     /// Units of the dimensional entries above.
     units: Units,
@@ -325,20 +326,16 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         (true, true) if res.steady => "steady",
         (true, true) => "not steady",
     };
+    // the mid-depth band means of docs/validation.md §1, the same numbers
+    // `roughbed verify` reports (verify::measure)
     let pf = &res.plane_flux;
-    let mid = 0.5 * (case.drag_top() + case.flow.depth);
-    let k = (0..pf.z.len())
-        .min_by(|&a, &b| {
-            (pf.z[a] - mid)
-                .abs()
-                .partial_cmp(&(pf.z[b] - mid).abs())
-                .unwrap()
-        })
-        .unwrap_or(0);
-    let (share, nu_num) = if pf.z.is_empty() || !averaged {
-        (f64::NAN, f64::NAN)
+    let (share, nu_num) = if averaged {
+        (
+            verify::measure::pressure_share_mid(&case, pf).unwrap_or(f64::NAN),
+            verify::measure::nu_numerical_mid(&case, pf),
+        )
     } else {
-        (pf.pressure[k] / pf.total[k], pf.nu_numerical[k])
+        (f64::NAN, f64::NAN)
     };
     let summary = Summary {
         case: &case.name,

@@ -2,9 +2,6 @@
 
 use std::path::PathBuf;
 
-use verify::harness;
-use verify::report::{markdown_table, Report};
-
 use super::progress::SphBars;
 use super::{out_dir, CaseArgs, InputError, Verbosity};
 
@@ -39,13 +36,6 @@ pub struct Args {
     pub threads: Option<usize>,
 }
 
-fn num(v: Option<f64>, p: usize) -> String {
-    match v {
-        Some(x) if x.is_finite() => format!("{x:.p$}"),
-        _ => "-".into(),
-    }
-}
-
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
     super::check_start_scale(args.start_scale)?;
@@ -57,63 +47,22 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     {
         return Err(InputError("--smagorinsky: values must satisfy 0 < C_s <= 1".into()).into());
     }
+    let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
     let mut bars = SphBars::new(v);
-    let rows = harness::sweep(
+    let outcome = verify::studies::sweep::sweep(
         &case,
         &args.smagorinsky,
         args.sph,
         args.start_scale,
+        &dir,
         args.threads,
         &mut |l, p| bars.update(l, p),
     )?;
     bars.finish();
-    let headers = [
-        "closure",
-        "q (m²/s)",
-        "U (m/s)",
-        "u_surface (m/s)",
-        "E_u 1-D",
-        "1-D time (ms)",
-        "E_u SPH",
-        "q_SPH/q_1d(ML)",
-        "SPH steady",
-        "SPH time (s)",
-    ];
-    let table: Vec<Vec<String>> = rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.closure.clone(),
-                format!("{:.5}", r.q),
-                format!("{:.4}", r.u_mean),
-                format!("{:.4}", r.u_surface),
-                format!("{:.4}", r.e_u_1d),
-                format!("{:.3}", 1e3 * r.seconds_1d),
-                num(r.sph.as_ref().map(|m| m.e_u), 4),
-                num(r.sph.as_ref().map(|m| m.q_ratio), 4),
-                r.sph.as_ref().map_or("-".into(), |m| {
-                    if m.steady {
-                        "yes".into()
-                    } else {
-                        "no".into()
-                    }
-                }),
-                num(r.seconds_sph, 1),
-            ]
-        })
-        .collect();
-    let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
-    let mut report = Report::new(format!("roughbed sweep — {}", case.name));
-    report.table("Closures", &headers, &table);
-    report.write(&dir.join("report.md"))?;
-    super::write_file(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&rows)?.as_bytes(),
-    )?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        println!("{}", serde_json::to_string_pretty(&outcome.rows)?);
     } else if v != Verbosity::Quiet {
-        println!("{}", markdown_table(&headers, &table));
+        println!("{}", outcome.table_markdown());
     }
     Ok(())
 }

@@ -50,7 +50,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let case = args.case.load_for_sph()?;
     super::warn_sph_settings(&case, v);
     let dir = out_dir(args.out.as_deref(), "verify", &case)?;
-    let opts = verify::harness::VerifyOptions {
+    let opts = verify::studies::verify::VerifyOptions {
         quick: args.quick,
         start_scale: args.start_scale,
         out_dir: dir.clone(),
@@ -59,7 +59,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         sps: !args.no_sps,
     };
     let mut bars = SphBars::new(v);
-    let outcome = verify::harness::verify(&case, &opts, &mut |l, p| bars.update(l, p))?;
+    let outcome = verify::studies::verify::verify(&case, &opts, &mut |l, p| bars.update(l, p))?;
     bars.finish();
     if v != Verbosity::Quiet {
         println!(

@@ -1,19 +1,32 @@
-//! Cross-check harness of roughbed: compares the 1-D column model with the
-//! 2-D SPH model and with the linear shear law (docs/validation.md §1).
+//! Verification of roughbed: compares the 2-D SPH model with the 1-D column
+//! model and with the linear shear law (docs/validation.md §1). Plain parts,
+//! in the order one study uses them (docs/architecture.md):
 //!
-//! * [`harness`] — runs the solvers: [`harness::verify`] (the main job),
-//!   [`harness::converge`], [`harness::sweep`], [`harness::cross_check`];
-//!
-//! The metric, plot and report modules work on plain slices:
-//! * [`metrics`] — E_u, E_τ ([`metrics::e_u`], [`metrics::e_tau`]), relative
-//!   L2 norms, observed order under refinement, discharge trend (steadiness);
-//! * [`plots`] — SVG figures with `plotters`: the generic profile plot
-//!   [`plots::profile_svg`], time series, convergence, and the figures (a)–(g)
-//!   of the verify report;
-//! * [`report`] — the Markdown report ([`report::Report`]) with
-//!   tolerance checks ([`report::Check`]) and their one-line failure reasons.
+//! * [`schedule`] — what runs: schemes, the `--quick` size, the plan of one
+//!   SPH run and its averaging window, the runs ([`schedule::cross_check`],
+//!   [`schedule::run_plans`] side by side) with their files;
+//! * [`measure`] — the metrics of one run ([`measure::measure`]), each
+//!   defined once, with the 1-D reference ([`measure::Reference`]);
+//! * [`targets`] — the one table of gates and targets;
+//! * [`studies`] — [`studies::verify`], [`studies::converge`],
+//!   [`studies::sweep`]: each a function from a plan to a report value;
+//! * [`report`] — the Markdown report ([`report::Report`]) with tolerance
+//!   checks ([`report::Check`]) and their one-line failure reasons;
+//! * [`figures`] — which curves go into which figure; [`plots`] — the SVG
+//!   chart layer (`plotters`) they are drawn with;
+//! * [`metrics`] — the metric formulas on plain slices: E_u, E_τ
+//!   ([`metrics::e_u`], [`metrics::e_tau`]), relative L2 norms, shares,
+//!   observed order under refinement;
+//! * [`error`] — why a study failed (a tolerance miss is not an error).
 
-pub mod harness;
+pub mod error;
+pub mod figures;
+pub mod measure;
 pub mod metrics;
 pub mod plots;
 pub mod report;
+pub mod schedule;
+pub mod studies;
+pub mod targets;
+
+pub use error::HarnessError;

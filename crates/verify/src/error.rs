@@ -1,0 +1,62 @@
+//! Errors of the verification studies: a study fails (it cannot run or
+//! measure) — distinct from a tolerance miss, which is a
+//! [`crate::report::Check`] in the report.
+
+use std::path::Path;
+
+use crate::metrics::MetricError;
+use crate::plots::PlotError;
+
+/// Harness failure (not a tolerance miss: those are [`crate::report::Check`]s).
+#[derive(Debug, thiserror::Error)]
+pub enum HarnessError {
+    /// Bad case overrides made by the harness.
+    #[error(transparent)]
+    Case(#[from] physics::CaseError),
+    /// The column model failed.
+    #[error("1-D column model failed")]
+    Column(#[from] column::ColumnError),
+    /// The SPH model failed.
+    #[error("SPH run `{label}` failed")]
+    Sph {
+        /// Which run.
+        label: String,
+        /// Why.
+        #[source]
+        source: sph::SphError,
+    },
+    /// A metric could not be computed.
+    #[error("cannot compute {what}")]
+    Metric {
+        /// Which metric.
+        what: String,
+        /// Why.
+        #[source]
+        source: MetricError,
+    },
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    /// Output failed.
+    #[error("cannot write {path}: {message}")]
+    Io {
+        /// File.
+        path: String,
+        /// OS message.
+        message: String,
+    },
+}
+
+pub(crate) fn metric<T>(what: &str, r: Result<T, MetricError>) -> Result<T, HarnessError> {
+    r.map_err(|source| HarnessError::Metric {
+        what: what.into(),
+        source,
+    })
+}
+
+pub(crate) fn write(path: &Path, text: &str) -> Result<(), HarnessError> {
+    physics::io::atomic_write(path, text.as_bytes()).map_err(|e| HarnessError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}

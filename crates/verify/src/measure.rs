@@ -1,0 +1,257 @@
+//! Measure: the metrics of one SPH run against the 1-D reference and the
+//! linear shear law (docs/validation.md §1), each defined once here —
+//! [`measure`] computes them all, [`pressure_share_mid`] and
+//! [`nu_numerical_mid`] are also what `roughbed sph` reports.
+
+use physics::Case;
+use serde::Serialize;
+
+use crate::error::{metric, HarnessError};
+use crate::metrics::{self, BinnedError, Interpolator, MetricError};
+
+/// Metrics of one SPH run against the 1-D reference and the linear law.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunMetrics {
+    /// E_u = ‖u_sph − u_1d‖/‖u_1d‖ over bins with 0 < z < H − 2h.
+    pub e_u: f64,
+    /// E_u against the 1-D *transient* from the same start at the same
+    /// time-averaging window (separates "not yet steady" from "wrong").
+    pub e_u_transient: f64,
+    /// E_τ of the plane-flux total vs ρgS0(H − z), drag top < z < H − 2h.
+    pub e_tau_total: f64,
+    /// E_τ of the bin-averaged total stress (model + viscous + resolved).
+    pub e_tau_bins: f64,
+    /// E_τ of the modelled turbulent stress alone.
+    pub e_tau_model: f64,
+    /// Share of the plane-flux total carried by pressure pairs at mid-depth (-).
+    pub pressure_share_mid: f64,
+    /// Mean pressure-pair stress at mid-depth (Pa).
+    pub pressure_stress_mid: f64,
+    /// Mean implied numerical viscosity at mid-depth (m²/s).
+    pub nu_numerical_mid: f64,
+    /// Mean 1-D eddy viscosity at mid-depth (m²/s), for scale.
+    pub nu_t_mid: f64,
+    /// Mean modelled stress at mid-depth (Pa).
+    pub model_stress_mid: f64,
+    /// ⟨q⟩ over the averaging window / q_1d (-).
+    pub q_ratio: f64,
+    /// Relative discharge trend over the averaging window (-).
+    pub trend: f64,
+    /// |trend| below `verify.steadiness`.
+    pub steady: bool,
+    /// The averaging window was long enough to judge steadiness: at least
+    /// `column::min_steadiness_window` and 10 samples (docs/usage.md §2.1).
+    pub steadiness_judged: bool,
+    /// Bins used by E_u.
+    pub bins: usize,
+}
+
+/// One finished SPH run with its metrics.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    /// Label.
+    pub label: String,
+    /// Case used.
+    #[serde(skip)]
+    pub case: Case,
+    /// Start scale.
+    pub start_scale: f64,
+    /// Averaging start (s).
+    pub average_from: f64,
+    /// SPH output.
+    pub output: sph::RunOutput,
+    /// Metrics.
+    pub metrics: RunMetrics,
+}
+
+/// The 1-D reference of a case: steady solution and spin-up from the start.
+#[derive(Debug, Clone)]
+pub struct Reference {
+    /// Steady 1-D solution.
+    pub steady: column::Steady,
+    /// Spin-up from `start_scale` × steady.
+    pub spinup: column::Spinup,
+    /// Start scale.
+    pub start_scale: f64,
+    /// Time for the 1-D model to relax to within 1 % in discharge (s).
+    pub relaxation_time: f64,
+}
+
+impl Reference {
+    /// Solve the steady column and the spin-up from `start_scale` × steady,
+    /// run for at least `t_min` seconds.
+    pub fn new(case: &Case, start_scale: f64, t_min: f64) -> Result<Reference, HarnessError> {
+        let steady = column::solve_steady(case)?;
+        let spinup = column::spinup(
+            case,
+            column::Start::Scaled(start_scale),
+            column::SpinupOptions {
+                tolerance: 0.01,
+                t_min,
+                ..Default::default()
+            },
+        )?;
+        let relaxation_time = spinup.t_steady;
+        Ok(Reference {
+            steady,
+            spinup,
+            start_scale,
+            relaxation_time,
+        })
+    }
+
+    pub(crate) fn interpolator(&self) -> Result<Interpolator, HarnessError> {
+        metric(
+            "1-D profile",
+            Interpolator::new(&self.steady.profile.z, &self.steady.profile.u),
+        )
+    }
+}
+
+/// Mid-depth band used for stress shares: the middle half of the region
+/// between the drag-zone top and H − 2h (m).
+pub fn mid_band(case: &Case) -> (f64, f64) {
+    let lo = case.drag_top();
+    let hi = case.surface_band();
+    let w = hi - lo;
+    (lo + 0.25 * w, lo + 0.75 * w)
+}
+
+fn band_mean(z: &[f64], v: &[f64], lo: f64, hi: f64) -> f64 {
+    let (mut s, mut n) = (0.0, 0usize);
+    for (&zi, &vi) in z.iter().zip(v) {
+        if zi > lo && zi < hi && vi.is_finite() {
+            s += vi;
+            n += 1;
+        }
+    }
+    if n == 0 {
+        f64::NAN
+    } else {
+        s / n as f64
+    }
+}
+
+/// Pressure share (mid), docs/validation.md §1: Σ pressure-pair plane
+/// stress / Σ plane-flux total over the planes of the [`mid_band`] (-). An
+/// error when no plane lies in the band or the total there sums to zero.
+pub fn pressure_share_mid(case: &Case, pf: &sph::PlaneFlux) -> Result<f64, MetricError> {
+    let (lo, hi) = mid_band(case);
+    metrics::share(&pf.z, &pf.pressure, &pf.total, lo, hi).map(|s| s.value)
+}
+
+/// ν_num (mid), docs/validation.md §1: mean over the planes of the
+/// [`mid_band`] of the numerical viscosity the pressure pairs imply (m²/s);
+/// NaN when no plane there has a finite value.
+pub fn nu_numerical_mid(case: &Case, pf: &sph::PlaneFlux) -> f64 {
+    let (lo, hi) = mid_band(case);
+    band_mean(&pf.z, &pf.nu_numerical, lo, hi)
+}
+
+/// Mean particle height of each bin (m), the bin centre where a bin is empty.
+pub fn sample_heights(p: &sph::BinProfile) -> Vec<f64> {
+    p.z.iter()
+        .zip(&p.z_mean)
+        .map(|(&c, &m)| if m.is_finite() { m } else { c })
+        .collect()
+}
+
+/// Metrics of an SPH output (docs/validation.md §1).
+pub fn measure(
+    case: &Case,
+    reference: &Reference,
+    out: &sph::RunOutput,
+    average_from: f64,
+) -> Result<RunMetrics, HarnessError> {
+    let surface_band = case.surface_band();
+    let drag_top = case.drag_top();
+    let u1 = reference.interpolator()?;
+    let pr = &out.profile;
+    // Compare each bin at the mean height of its particle samples, not at
+    // the bin centre: particle rows need not sit at bin centres (3.87 mm
+    // rows in 4 mm bins), and in the near-bed shear the offset alone would
+    // bias E_u by several per cent.
+    let zs = sample_heights(pr);
+    let e_u: BinnedError = metric(
+        "E_u",
+        metrics::e_u(&zs, &pr.u, &|z| u1.eval(z), surface_band),
+    )?;
+    // The 1-D transient from the same start, averaged over the same window.
+    let t_end = out.stats.t;
+    let n_avg = 8;
+    let transient: Vec<f64> = {
+        let profiles: Vec<column::Profile> = (0..n_avg)
+            .map(|k| {
+                let t = average_from + (k as f64 + 0.5) / n_avg as f64 * (t_end - average_from);
+                reference.spinup.profile_at(t)
+            })
+            .collect();
+        zs.iter()
+            .map(|&z| profiles.iter().map(|p| p.velocity_at(z)).sum::<f64>() / n_avg as f64)
+            .collect()
+    };
+    let e_u_transient = metric(
+        "E_u (transient)",
+        metrics::binned_relative_l2(
+            &zs,
+            &pr.u,
+            &|z| {
+                let i = zs.partition_point(|&x| x < z).min(zs.len() - 1);
+                transient[i]
+            },
+            0.0,
+            surface_band,
+        ),
+    )?
+    .value;
+    let lin = |z: f64| case.linear_shear_stress(z);
+    let pf = &out.plane_flux;
+    let e_tau_total = metric(
+        "E_tau (plane flux)",
+        metrics::e_tau(&pf.z, &pf.total, &lin, drag_top, surface_band),
+    )?
+    .value;
+    let e_tau_bins = metric(
+        "E_tau (bins)",
+        metrics::e_tau(&zs, &pr.tau_total, &lin, drag_top, surface_band),
+    )?
+    .value;
+    let e_tau_model = metric(
+        "E_tau (model)",
+        metrics::e_tau(&zs, &pr.tau_model, &lin, drag_top, surface_band),
+    )?
+    .value;
+    let (lo, hi) = mid_band(case);
+    let pressure_share_mid = metric("pressure share", pressure_share_mid(case, pf))?;
+    let sp = &reference.steady.profile;
+    Ok(RunMetrics {
+        e_u: e_u.value,
+        e_u_transient,
+        e_tau_total,
+        e_tau_bins,
+        e_tau_model,
+        pressure_share_mid,
+        pressure_stress_mid: band_mean(&pf.z, &pf.pressure, lo, hi),
+        nu_numerical_mid: nu_numerical_mid(case, pf),
+        nu_t_mid: band_mean(&sp.z, &sp.nut, lo, hi),
+        model_stress_mid: band_mean(&zs, &pr.tau_model, lo, hi),
+        q_ratio: out.q_mean / reference.steady.summary.q,
+        trend: out.trend,
+        steady: out.steady,
+        steadiness_judged: {
+            let t: Vec<f64> = out
+                .history
+                .iter()
+                .filter(|h| h.t >= case.sph.average_from)
+                .map(|h| h.t)
+                .collect();
+            let window = match (t.first(), t.last()) {
+                (Some(a), Some(b)) => b - a,
+                _ => 0.0,
+            };
+            t.len() >= 10
+                && window >= column::min_steadiness_window(case, &reference.steady.summary)
+        },
+        bins: e_u.bins,
+    })
+}

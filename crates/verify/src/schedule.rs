@@ -1,0 +1,338 @@
+//! Schedule: what runs. The schemes and the `--quick` size, the plan of
+//! one SPH run ([`RunPlan`]), the averaging window ([`timing`]: averaging
+//! starts no earlier than the 1-D relaxation time from the start, so that
+//! agreement is earned, not inherited), and the runs themselves —
+//! [`cross_check`] (one) and [`run_plans`] (several side by side), each
+//! writing its files and measured by [`crate::measure::measure`].
+
+use std::path::PathBuf;
+
+use physics::Case;
+
+use crate::error::{write, HarnessError};
+use crate::measure::{measure, Reference, RunResult};
+
+/// Overrides that select the paper's plain SPH formulation: cubic spline,
+/// h = 1.3 d_p, symmetric pressure gradient, no shifting (docs/sph.md, docs/validation.md §2).
+pub const PAPER_SCHEME: &[&str] = &[
+    "sph.kernel=cubic",
+    "sph.smoothing_ratio=1.3",
+    "sph.pressure_gradient=paper",
+    "sph.shifting=0",
+    "sph.kernel_correction=off",
+];
+
+/// Overrides that select the paper's numerics in full: its plain SPH
+/// formulation ([`PAPER_SCHEME`]) with its speed of sound c0 = 16 m/s and
+/// Monaghan's predictor–corrector, the scheme roughbed ran before the
+/// weakly compressible criterion set c0 (docs/validation.md §6).
+pub const PAPER_C16_SCHEME: &[&str] = &[
+    "sph.kernel=cubic",
+    "sph.smoothing_ratio=1.3",
+    "sph.pressure_gradient=paper",
+    "sph.shifting=0",
+    "sph.kernel_correction=off",
+    "sph.sound_speed=16",
+    "sph.integrator=predictor-corrector",
+];
+
+/// Particle spacing of `--quick` runs (m).
+pub const QUICK_SPACING: f64 = 0.004;
+
+/// Averaging window of `--quick` runs (s).
+pub const QUICK_WINDOW: f64 = 4.0;
+
+/// The CI-sized version of a case: d_p = 4 mm and a 4 s averaging window
+/// (the window still starts after the 1-D relaxation time, see [`timing`]).
+pub fn quick_case(case: &Case) -> Result<Case, HarnessError> {
+    let window = (case.sph.t_end - case.sph.average_from).min(QUICK_WINDOW);
+    Ok(case.with_overrides(&[
+        &format!("sph.particle_spacing={QUICK_SPACING}"),
+        &format!("sph.t_end={}", case.sph.average_from + window),
+    ])?)
+}
+
+/// Settings of one SPH cross-check run.
+#[derive(Debug, Clone)]
+pub struct RunPlan {
+    /// Short label ("mixing length", "paper scheme", "SPS").
+    pub label: String,
+    /// Case of this run (scheme and closure overrides applied).
+    pub case: Case,
+    /// Start: `start_scale` × the 1-D profile of the reference case.
+    pub start_scale: f64,
+    /// Averaging starts here (s).
+    pub average_from: f64,
+    /// End time (s).
+    pub t_end: f64,
+    /// Worker threads (None = all).
+    pub threads: Option<usize>,
+    /// Directory for this run's CSV/JSON (None = no files).
+    pub out_dir: Option<PathBuf>,
+}
+
+/// A scheme for [`crate::studies::converge`]: label and case overrides.
+#[derive(Debug, Clone)]
+pub struct Scheme {
+    /// Label.
+    pub label: String,
+    /// Overrides applied to the case.
+    pub overrides: Vec<String>,
+}
+
+impl Scheme {
+    /// The case's own (default) scheme.
+    pub fn default_scheme() -> Scheme {
+        Scheme {
+            label: "default".into(),
+            overrides: Vec::new(),
+        }
+    }
+    /// The paper's plain scheme.
+    pub fn paper() -> Scheme {
+        Scheme {
+            label: "paper".into(),
+            overrides: PAPER_SCHEME.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+    /// The paper's plain scheme with its c0 = 16 m/s and the
+    /// predictor–corrector ([`PAPER_C16_SCHEME`]).
+    pub fn paper_c16() -> Scheme {
+        Scheme {
+            label: "paper-c16".into(),
+            overrides: PAPER_C16_SCHEME.iter().map(|s| s.to_string()).collect(),
+        }
+    }
+    /// The default scheme with the paper's c0 = 16 m/s and the
+    /// predictor–corrector (the default scheme before docs/validation.md §6).
+    pub fn default_c16() -> Scheme {
+        Scheme {
+            label: "default-c16".into(),
+            overrides: vec![
+                "sph.sound_speed=16".into(),
+                "sph.integrator=predictor-corrector".into(),
+            ],
+        }
+    }
+}
+
+/// Resolve the timing of a cross-check: averaging starts no earlier than the
+/// 1-D relaxation time from the start, and lasts at least the case's window.
+pub fn timing(case: &Case, reference: &Reference) -> (f64, f64) {
+    let window = case.sph.t_end - case.sph.average_from;
+    let average_from = case.sph.average_from.max(reference.relaxation_time);
+    (average_from, average_from + window)
+}
+
+/// Progress callback of the harness: run label and SPH progress. `Send`, so
+/// that runs can report from worker threads (see [`run_plans`]).
+pub type Progress<'a> = dyn FnMut(&str, &sph::Progress) + Send + 'a;
+
+/// Run several plans against one reference and return their results in plan
+/// order. With more than one plan the runs go side by side: `threads`
+/// workers (default: all cores) are shared out, one run per worker and
+/// `threads / runs` threads per run when there are more workers than runs.
+/// SPH results do not depend on the thread count, so this changes the wall
+/// time only (on the 2-core CI machine ≈ 1.5–2× less than running the
+/// small d_p = 4 mm cases one after another on 2 threads each, which
+/// scale poorly). `order` is the execution order (longest first balances
+/// the workers); the first error in plan order is returned.
+pub fn run_plans(
+    plans: &[RunPlan],
+    order: &[usize],
+    reference: &Reference,
+    threads: Option<usize>,
+    progress: &mut Progress,
+) -> Result<Vec<RunResult>, HarnessError> {
+    let total = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let workers = total.min(plans.len()).max(1);
+    if workers == 1 {
+        return plans
+            .iter()
+            .map(|p| cross_check(p, reference, progress))
+            .collect();
+    }
+    let per_run = (total / plans.len()).max(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let slots: Vec<std::sync::Mutex<Option<Result<RunResult, HarnessError>>>> =
+        plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
+    // each run's thread budget; a worker that finds the queue empty hands
+    // its threads to the run that started last (the one with the most work
+    // left), so no core idles while a run is left (results do not depend
+    // on the thread count)
+    let budgets: Vec<std::sync::Arc<std::sync::atomic::AtomicUsize>> = plans
+        .iter()
+        .map(|_| std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(per_run)))
+        .collect();
+    let running = std::sync::Mutex::new(Vec::<usize>::new());
+    let shared = std::sync::Mutex::new(progress);
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                let mut mine = per_run;
+                loop {
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&i) = order.get(k) else {
+                        let run = running.lock().unwrap_or_else(|e| e.into_inner());
+                        if let Some(&j) = run.last() {
+                            budgets[j].fetch_add(mine, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        break;
+                    };
+                    budgets[i].store(mine, std::sync::atomic::Ordering::Relaxed);
+                    running.lock().unwrap_or_else(|e| e.into_inner()).push(i);
+                    let plan = RunPlan {
+                        threads: Some(mine),
+                        ..plans[i].clone()
+                    };
+                    let r = run_one(
+                        &plan,
+                        reference,
+                        &mut |l, p| {
+                            let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
+                            f(l, p)
+                        },
+                        Some(budgets[i].clone()),
+                    );
+                    running
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .retain(|&j| j != i);
+                    // threads handed to this run come back to its worker
+                    mine = budgets[i].load(std::sync::atomic::Ordering::Relaxed).max(1);
+                    *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                }
+            });
+        }
+    });
+    slots
+        .into_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            s.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .unwrap_or_else(|| panic!("plan {i} missing from the execution order"))
+        })
+        .collect()
+}
+
+/// Run one SPH case and measure it against the reference.
+pub fn cross_check(
+    plan: &RunPlan,
+    reference: &Reference,
+    progress: &mut Progress,
+) -> Result<RunResult, HarnessError> {
+    run_one(plan, reference, progress, None)
+}
+
+/// [`cross_check`] with a thread budget the run follows (see
+/// [`sph::RunOptions::thread_budget`]).
+fn run_one(
+    plan: &RunPlan,
+    reference: &Reference,
+    progress: &mut Progress,
+    thread_budget: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
+) -> Result<RunResult, HarnessError> {
+    plan.case.check_sph()?;
+    let mut case = plan.case.clone();
+    case.sph.average_from = plan.average_from;
+    case.sph.t_end = plan.t_end;
+    case.sph.init = physics::Init::Column;
+    let p = &reference.steady.profile;
+    let table: Vec<(f64, f64)> =
+        p.z.iter()
+            .zip(&p.u)
+            .map(|(&z, &u)| (z, plan.start_scale * u))
+            .collect();
+    let opts = sph::RunOptions {
+        init_profile: Some(table),
+        t_end: plan.t_end,
+        threads: plan.threads,
+        thread_budget,
+        ..Default::default()
+    };
+    let label = plan.label.clone();
+    let output = sph::run(&case, &opts, &mut |pr| progress(&label, pr)).map_err(|source| {
+        HarnessError::Sph {
+            label: plan.label.clone(),
+            source,
+        }
+    })?;
+    let metrics = measure(&case, reference, &output, plan.average_from)?;
+    if let Some(dir) = &plan.out_dir {
+        write(&dir.join("profile.csv"), &output.profile.to_csv())?;
+        write(&dir.join("planeflux.csv"), &output.plane_flux.to_csv())?;
+        write(&dir.join("history.csv"), &sph::history_csv(&output.history))?;
+        let summary = serde_json::json!({
+            "label": plan.label,
+            "metrics": metrics,
+            "stats": output.stats,
+            "trend": output.trend,
+            "steady": output.steady,
+            "q_mean": output.q_mean,
+            "start_scale": plan.start_scale,
+            "average_from": plan.average_from,
+            "t_end": plan.t_end,
+            "case": case,
+        });
+        write(
+            &dir.join("summary.json"),
+            &serde_json::to_string_pretty(&summary).expect("serialisable"),
+        )?;
+    }
+    Ok(RunResult {
+        label: plan.label.clone(),
+        case,
+        start_scale: plan.start_scale,
+        average_from: plan.average_from,
+        output,
+        metrics,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn laminar() -> Case {
+        let text = physics::BUNDLED_CASES
+            .iter()
+            .find(|(n, _)| *n == "laminar")
+            .expect("bundled laminar case")
+            .1;
+        Case::from_toml(text, "laminar", &[]).unwrap()
+    }
+
+    /// Side-by-side runs give the same results, in plan order, as one after
+    /// the other (the SPH result does not depend on the thread count).
+    #[test]
+    fn side_by_side_runs_equal_sequential_runs_in_plan_order() {
+        let case = laminar();
+        let reference = Reference::new(&case, 1.0, 0.0).unwrap();
+        let plans: Vec<RunPlan> = ["0.0005", "0.001"]
+            .iter()
+            .map(|dp| RunPlan {
+                label: format!("d_p {dp}"),
+                case: case
+                    .with_overrides(&[&format!("sph.particle_spacing={dp}")])
+                    .unwrap(),
+                start_scale: 1.0,
+                average_from: 0.02,
+                t_end: 0.04,
+                threads: None,
+                out_dir: None,
+            })
+            .collect();
+        let one = run_plans(&plans, &[0, 1], &reference, Some(1), &mut |_, _| {}).unwrap();
+        let two = run_plans(&plans, &[1, 0], &reference, Some(2), &mut |_, _| {}).unwrap();
+        assert!(one[0].output.stats.total_steps > 10);
+        for (a, b) in one.iter().zip(&two) {
+            assert_eq!(a.label, b.label);
+            assert_eq!(a.output.history, b.output.history);
+            assert_eq!(a.output.profile.u, b.output.profile.u);
+        }
+        assert_eq!(two[0].case.sph.particle_spacing, 0.0005);
+    }
+}

@@ -1,0 +1,202 @@
+//! The closure sweep (`roughbed sweep`): mixing length, SPS with each C_s
+//! and laminar, in 1-D always and in SPH optionally, all measured against
+//! the mixing-length 1-D reference; a report with one table and
+//! `summary.json`.
+
+use std::path::Path;
+use std::time::Instant;
+
+use physics::Case;
+use serde::Serialize;
+
+use crate::error::{metric, write, HarnessError};
+use crate::measure::{Reference, RunMetrics};
+use crate::metrics;
+use crate::report::{markdown_table, Report};
+use crate::schedule::{run_plans, timing, Progress, RunPlan};
+
+/// One closure of a [`sweep`].
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepRow {
+    /// Closure label.
+    pub closure: String,
+    /// 1-D q (m²/s).
+    pub q: f64,
+    /// 1-D U (m/s).
+    pub u_mean: f64,
+    /// 1-D surface velocity (m/s).
+    pub u_surface: f64,
+    /// E_u of the 1-D profile vs the mixing-length 1-D reference.
+    pub e_u_1d: f64,
+    /// 1-D solve time (s).
+    pub seconds_1d: f64,
+    /// SPH metrics against the mixing-length reference (with `--sph`).
+    pub sph: Option<RunMetrics>,
+    /// SPH wall time (s).
+    pub seconds_sph: Option<f64>,
+}
+
+/// The runs of the closure sweep ([`sweep`] adds the report): mixing
+/// length, SPS with each C_s, laminar; 1-D always, SPH optionally
+/// (`sph_runs`), all against the mixing-length 1-D reference.
+pub fn sweep_rows(
+    case: &Case,
+    smagorinsky: &[f64],
+    sph_runs: bool,
+    start_scale: f64,
+    threads: Option<usize>,
+    progress: &mut Progress,
+) -> Result<Vec<SweepRow>, HarnessError> {
+    let ml = case.with_overrides(&["turbulence.model=mixing-length"])?;
+    let reference = Reference::new(&ml, start_scale, ml.sph.t_end)?;
+    let u1 = reference.interpolator()?;
+    let (average_from, t_end) = timing(&ml, &reference);
+    let mut closures: Vec<(String, Case)> = vec![("mixing length".into(), ml.clone())];
+    for &cs in smagorinsky {
+        closures.push((
+            format!("SPS C_s = {cs}"),
+            case.with_overrides(&[
+                "turbulence.model=sps",
+                &format!("turbulence.smagorinsky={cs}"),
+            ])?,
+        ));
+    }
+    closures.push((
+        "laminar".into(),
+        case.with_overrides(&["turbulence.model=laminar"])?,
+    ));
+    let mut rows = Vec::new();
+    let mut plans = Vec::new();
+    for (label, c) in closures {
+        let t = Instant::now();
+        let st = column::solve_steady(&c)?;
+        let seconds_1d = t.elapsed().as_secs_f64();
+        let p = &st.profile;
+        let e = metric(
+            "E_u (1-D)",
+            metrics::e_u(&p.z, &p.u, &|z| u1.eval(z), c.surface_band()),
+        )?;
+        plans.push(RunPlan {
+            label: label.clone(),
+            case: c,
+            start_scale,
+            average_from,
+            t_end,
+            threads,
+            out_dir: None,
+        });
+        rows.push(SweepRow {
+            closure: label,
+            q: st.summary.q,
+            u_mean: st.summary.u_mean,
+            u_surface: st.summary.u_surface,
+            e_u_1d: e.value,
+            seconds_1d,
+            sph: None,
+            seconds_sph: None,
+        });
+    }
+    if sph_runs {
+        let order: Vec<usize> = (0..plans.len()).collect();
+        let runs = run_plans(&plans, &order, &reference, threads, progress)?;
+        for (row, r) in rows.iter_mut().zip(runs) {
+            row.seconds_sph = Some(r.output.stats.wall_seconds);
+            row.sph = Some(r.metrics);
+        }
+    }
+    Ok(rows)
+}
+
+/// Outcome of [`sweep`]: the rows, the report (written to
+/// `out_dir/report.md`) and the table the command prints.
+#[derive(Debug, Clone)]
+pub struct SweepOutcome {
+    /// One row per closure.
+    pub rows: Vec<SweepRow>,
+    /// The report.
+    pub report: Report,
+    /// Column headers of the table.
+    pub headers: Vec<&'static str>,
+    /// Cells of the table.
+    pub table: Vec<Vec<String>>,
+}
+
+impl SweepOutcome {
+    /// The table as Markdown.
+    pub fn table_markdown(&self) -> String {
+        markdown_table(&self.headers, &self.table)
+    }
+}
+
+fn num(v: Option<f64>, p: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.p$}"),
+        _ => "-".into(),
+    }
+}
+
+/// Closure benchmarking ([`sweep_rows`]) with its report: writes report.md
+/// and summary.json into `out_dir`.
+pub fn sweep(
+    case: &Case,
+    smagorinsky: &[f64],
+    sph_runs: bool,
+    start_scale: f64,
+    out_dir: &Path,
+    threads: Option<usize>,
+    progress: &mut Progress,
+) -> Result<SweepOutcome, HarnessError> {
+    let rows = sweep_rows(case, smagorinsky, sph_runs, start_scale, threads, progress)?;
+    let headers = vec![
+        "closure",
+        "q (m²/s)",
+        "U (m/s)",
+        "u_surface (m/s)",
+        "E_u 1-D",
+        "1-D time (ms)",
+        "E_u SPH",
+        "q_SPH/q_1d(ML)",
+        "SPH steady",
+        "SPH time (s)",
+    ];
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.closure.clone(),
+                format!("{:.5}", r.q),
+                format!("{:.4}", r.u_mean),
+                format!("{:.4}", r.u_surface),
+                format!("{:.4}", r.e_u_1d),
+                format!("{:.3}", 1e3 * r.seconds_1d),
+                num(r.sph.as_ref().map(|m| m.e_u), 4),
+                num(r.sph.as_ref().map(|m| m.q_ratio), 4),
+                r.sph.as_ref().map_or("-".into(), |m| {
+                    if m.steady {
+                        "yes".into()
+                    } else {
+                        "no".into()
+                    }
+                }),
+                num(r.seconds_sph, 1),
+            ]
+        })
+        .collect();
+    let mut report = Report::new(format!("roughbed sweep — {}", case.name));
+    report.table("Closures", &headers, &table);
+    let md = out_dir.join("report.md");
+    report.write(&md).map_err(|e| HarnessError::Io {
+        path: md.display().to_string(),
+        message: e.to_string(),
+    })?;
+    write(
+        &out_dir.join("summary.json"),
+        &serde_json::to_string_pretty(&rows).expect("serialisable"),
+    )?;
+    Ok(SweepOutcome {
+        rows,
+        report,
+        headers,
+        table,
+    })
+}

@@ -1,0 +1,285 @@
+//! The main study (`roughbed verify`, docs/validation.md §1, docs/usage.md
+//! §3): the 1-D reference, SPH with the mixing-length closure (default
+//! scheme), the paper's plain scheme and SPS, all for the same physical
+//! time; the gates and targets of [`crate::targets::verify_checks`], the
+//! report, summary.json and the figures (a)–(g).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use physics::Case;
+
+use crate::error::{write, HarnessError};
+use crate::figures::write_figures;
+use crate::measure::{Reference, RunResult};
+use crate::report::Report;
+use crate::schedule::{quick_case, run_plans, timing, Progress, RunPlan, PAPER_SCHEME};
+use crate::targets::verify_checks;
+
+/// Options of [`verify`].
+#[derive(Debug, Clone)]
+pub struct VerifyOptions {
+    /// CI-sized run (d_p = 4 mm).
+    pub quick: bool,
+    /// Start scale of the SPH runs (× the 1-D profile).
+    pub start_scale: f64,
+    /// Output directory (report.md, SVGs, one subdirectory per run).
+    pub out_dir: PathBuf,
+    /// Worker threads (None = all).
+    pub threads: Option<usize>,
+    /// Also run the paper scheme.
+    pub paper: bool,
+    /// Also run SPS.
+    pub sps: bool,
+}
+
+/// Outcome of [`verify`].
+#[derive(Debug, Clone)]
+pub struct VerifyOutcome {
+    /// The report (written to `out_dir/report.md`).
+    pub report: Report,
+    /// Runs in order: default scheme, paper scheme, SPS (as requested).
+    pub runs: Vec<RunResult>,
+    /// 1-D reference.
+    pub reference: Reference,
+    /// The case as run (quick overrides applied).
+    pub case: Case,
+    /// Wall time of everything (s).
+    pub wall_seconds: f64,
+}
+
+impl VerifyOutcome {
+    /// One line per failed gate.
+    pub fn reasons(&self) -> Vec<String> {
+        self.report.reasons()
+    }
+}
+
+/// The main job (docs/validation.md §1, docs/usage.md §3): 1-D reference, SPH with the mixing-length
+/// closure (default scheme), the paper's plain scheme, and SPS, all for
+/// the same physical time; report and figures in `opts.out_dir`.
+pub fn verify(
+    case: &Case,
+    opts: &VerifyOptions,
+    progress: &mut Progress,
+) -> Result<VerifyOutcome, HarnessError> {
+    let t0 = Instant::now();
+    let case = if opts.quick {
+        quick_case(case)?
+    } else {
+        case.clone()
+    };
+    let reference = Reference::new(&case, opts.start_scale, case.sph.t_end)?;
+    let (average_from, t_end) = timing(&case, &reference);
+    let mut plans = vec![RunPlan {
+        label: "mixing length (default scheme)".into(),
+        case: case.clone(),
+        start_scale: opts.start_scale,
+        average_from,
+        t_end,
+        threads: opts.threads,
+        out_dir: Some(opts.out_dir.join("sph-default")),
+    }];
+    if opts.paper {
+        plans.push(RunPlan {
+            label: "mixing length (paper scheme)".into(),
+            case: case.with_overrides(PAPER_SCHEME)?,
+            out_dir: Some(opts.out_dir.join("sph-paper")),
+            ..plans[0].clone()
+        });
+    }
+    if opts.sps {
+        plans.push(RunPlan {
+            label: "SPS-Smagorinsky (default scheme)".into(),
+            case: case.with_overrides(&["turbulence.model=sps"])?,
+            out_dir: Some(opts.out_dir.join("sph-sps")),
+            ..plans[0].clone()
+        });
+    }
+    // the SPS run is the slowest, the paper scheme the fastest: start the
+    // SPS run first so that the workers finish together
+    let mut order: Vec<usize> = (0..plans.len()).collect();
+    order.sort_by_key(|&i| match plans[i].case.turbulence.model {
+        physics::TurbulenceModel::Sps => 0,
+        _ => 1 + usize::from(i > 0),
+    });
+    let runs = run_plans(&plans, &order, &reference, opts.threads, progress)?;
+    let wall_seconds = t0.elapsed().as_secs_f64();
+    let report = build_report(&case, opts, &reference, &runs, wall_seconds)?;
+    report
+        .write(&opts.out_dir.join("report.md"))
+        .map_err(|e| HarnessError::Io {
+            path: opts.out_dir.join("report.md").display().to_string(),
+            message: e.to_string(),
+        })?;
+    let summary = serde_json::json!({
+        "case": case.name,
+        "passed": report.passed(),
+        "failures": report.reasons(),
+        "relaxation_time": reference.relaxation_time,
+        "start_scale": opts.start_scale,
+        "q_1d": reference.steady.summary.q,
+        "runs": runs.iter().map(|r| serde_json::json!({
+            "label": r.label, "metrics": r.metrics, "stats": r.output.stats,
+        })).collect::<Vec<_>>(),
+        "wall_seconds": wall_seconds,
+    });
+    write(
+        &opts.out_dir.join("summary.json"),
+        &serde_json::to_string_pretty(&summary).expect("serialisable"),
+    )?;
+    Ok(VerifyOutcome {
+        report,
+        runs,
+        reference,
+        case,
+        wall_seconds,
+    })
+}
+
+fn f4(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "n/a".into()
+    }
+}
+
+fn sci(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.3e}")
+    } else {
+        "n/a".into()
+    }
+}
+
+fn build_report(
+    case: &Case,
+    opts: &VerifyOptions,
+    reference: &Reference,
+    runs: &[RunResult],
+    wall_seconds: f64,
+) -> Result<Report, HarnessError> {
+    let s = &reference.steady.summary;
+    let mut r = Report::new(format!("roughbed verify — {}", case.name));
+    let first = &runs[0];
+    r.setting("case", case.to_string())
+        .setting(
+            "mode",
+            if opts.quick {
+                "quick (CI)"
+            } else {
+                "full (paper resolution)"
+            },
+        )
+        .setting("d_p", format!("{} m", case.sph.particle_spacing))
+        .setting("default scheme", case.scheme_summary())
+        .setting(
+            "start",
+            format!("{} × the steady 1-D profile", opts.start_scale),
+        )
+        .setting(
+            "1-D relaxation time from that start (1 % in q)",
+            format!("{:.2} s", reference.relaxation_time),
+        )
+        .setting(
+            "averaging window",
+            format!(
+                "{:.2} s .. {:.2} s",
+                first.average_from, first.output.stats.t
+            ),
+        )
+        .setting(
+            "1-D q, U, u_surface",
+            format!(
+                "{:.5} m²/s, {:.4} m/s, {:.4} m/s",
+                s.q, s.u_mean, s.u_surface
+            ),
+        )
+        .setting("wall time (all runs)", format!("{wall_seconds:.1} s"));
+    for c in verify_checks(case, &first.metrics) {
+        r.check(c);
+    }
+    let headers = [
+        "run",
+        "E_u",
+        "E_u vs 1-D transient",
+        "E_τ plane total",
+        "E_τ bins total",
+        "E_τ model",
+        "q/q_1d",
+        "trend",
+        "steady",
+        "pressure share (mid)",
+        "ν_num (mid) m²/s",
+        "ν_t 1-D (mid) m²/s",
+        "steps",
+        "wall s",
+        "particle-steps/s",
+    ];
+    let rows: Vec<Vec<String>> = runs
+        .iter()
+        .map(|x| {
+            let m = &x.metrics;
+            let st = &x.output.stats;
+            vec![
+                x.label.clone(),
+                f4(m.e_u),
+                f4(m.e_u_transient),
+                f4(m.e_tau_total),
+                f4(m.e_tau_bins),
+                f4(m.e_tau_model),
+                f4(m.q_ratio),
+                sci(m.trend),
+                if !m.steadiness_judged {
+                    "not judged (window too short)".into()
+                } else if m.steady {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+                f4(m.pressure_share_mid),
+                sci(m.nu_numerical_mid),
+                sci(m.nu_t_mid),
+                st.total_steps.to_string(),
+                format!("{:.1}", st.wall_seconds),
+                sci(st.particle_steps_per_second),
+            ]
+        })
+        .collect();
+    r.table("Runs", &headers, &rows);
+    if let Some(ml) = runs
+        .iter()
+        .find(|x| x.case.turbulence.model == physics::TurbulenceModel::MixingLength)
+    {
+        if let Some(sps) = runs
+            .iter()
+            .find(|x| x.case.turbulence.model == physics::TurbulenceModel::Sps)
+        {
+            let ratio = sps.metrics.model_stress_mid / ml.metrics.model_stress_mid;
+            r.section(
+                "SPS-Smagorinsky comparison",
+                format!(
+                    "Same start, same physical time. Mid-depth modelled stress: SPS {:.4} Pa vs \
+                     mixing length {:.4} Pa (ratio {:.3}). C_s Δ = {:.1e} m is far below l_m ≈ 4–9 mm, \
+                     so the SPS closure carries almost no stress; its flow is {} (trend {:.2e}) and the \
+                     pressure pairs carry {:.0} % of its mid-depth plane flux. An SPS profile that looks \
+                     reasonable here is held back by the scheme's numerical viscosity or not yet steady \
+                     — the 1-D SPS steady state has a surface velocity an order of magnitude larger.",
+                    sps.metrics.model_stress_mid,
+                    ml.metrics.model_stress_mid,
+                    ratio,
+                    case.turbulence.smagorinsky * case.sph.particle_spacing,
+                    if sps.metrics.steady { "steady" } else { "not steady" },
+                    sps.metrics.trend,
+                    100.0 * sps.metrics.pressure_share_mid,
+                ),
+            );
+        }
+    }
+    let names = write_figures(case, &opts.out_dir, reference, runs)?;
+    for (file, caption) in names {
+        r.image(caption, file);
+    }
+    Ok(r)
+}
