@@ -87,7 +87,10 @@ fn profile_csv_header_and_rows() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag")
+        Some(
+            "z_in_m,u_in_m_per_s,dudz_in_per_s,lm_in_m,nut_in_m2_per_s,tau_turb_in_pa,\
+             tau_visc_in_pa,tau_total_in_pa,drag_in_m_per_s2"
+        )
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -201,7 +204,13 @@ fn spinup_reports_time_to_steady_and_writes_history() {
     let expected = (100.0 * 96.0 / pi.powi(4)).ln() / rate;
     assert!((t / expected - 1.0).abs() < 0.02, "{t} vs {expected}");
     let hist = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    assert!(hist.starts_with("t,q,u_surface,q_rel\n"));
+    assert!(hist.starts_with("t_in_s,q_in_m2_per_s,u_surface_in_m_per_s,q_rel\n"));
+    let prof = std::fs::read_to_string(dir.join("profiles.csv")).unwrap();
+    let header: Vec<&str> = prof.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 11, "{header:?}");
+    assert_eq!(header[0], "z_in_m");
+    assert_eq!(header[1], "u_in_m_per_s_at_0.0000_s");
+    assert!(header[10].starts_with("u_in_m_per_s_at_") && header[10].ends_with("_s"));
     assert!(dir.join("profiles.csv").exists());
     std::fs::remove_dir_all(&dir).ok();
 }

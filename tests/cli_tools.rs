@@ -90,7 +90,10 @@ fn rating_points_equal_column_and_files_are_written() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("depth,q,U,u_star,froude,f,chezy,manning,u_surface")
+        Some(
+            "depth_in_m,q_in_m2_per_s,U_in_m_per_s,u_star_in_m_per_s,froude,f,\
+             chezy_in_m1_2_per_s,manning_in_s_per_m1_3,u_surface_in_m_per_s"
+        )
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -230,7 +233,9 @@ fn calibrate_recovers_a_known_drag_coefficient() {
     assert!((num(&again["q"]) / num(&truth["q"]) - 1.0).abs() < 1e-8);
     assert_eq!(num(&again["depth"]), 0.07);
     let csv = std::fs::read_to_string(dir.join("calibration.csv")).unwrap();
-    assert!(csv.starts_with("depth,q_measured,q_model,residual,relative\n"));
+    assert!(csv.starts_with(
+        "depth_in_m,q_measured_in_m2_per_s,q_model_in_m2_per_s,residual_in_m2_per_s,relative\n"
+    ));
     assert!(dir.join("calibration.svg").exists());
     std::fs::remove_dir_all(&dir).ok();
 }

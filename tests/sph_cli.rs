@@ -49,7 +49,12 @@ fn short_run_writes_outputs_and_resumes() {
         assert!(out.join(f).exists(), "{f} missing");
     }
     let prof = std::fs::read_to_string(out.join("profile.csv")).unwrap();
-    assert!(prof.starts_with("z_m,z_mean_m,u_m_s"));
+    // the header convention of docs/usage.md §4.1: name_in_unit
+    assert!(prof.starts_with(
+        "z_in_m,z_mean_in_m,u_in_m_per_s,w_in_m_per_s,rho_in_kg_per_m3,p_in_pa,\
+         tau_model_in_pa,tau_visc_in_pa,tau_reynolds_in_pa,tau_total_in_pa,drag_in_m_per_s2,\
+         u_rms_in_m_per_s,w_rms_in_m_per_s,samples\n"
+    ));
     let vtk = std::fs::read_to_string(out.join("vtk/particles_00001.vtp")).unwrap();
     assert!(
         vtk.starts_with("<?xml version=\"1.0\"?>")

@@ -28,8 +28,9 @@ Keys: bed.drag_coefficient (searched in [0, 100]), bed.roughness_height (in
 (H_min - z_b)]), H_min the lowest gauged depth. The slope and every other key
 come from the case. The gaugings file is CSV with a header naming the columns
 depth (or H, m) and discharge (or q, m^2/s per unit width); lines starting
-with # are comments. Writes DIR/calibration.csv (depth,q_measured,q_model,
-residual,relative), DIR/calibration.svg (fitted rating curve and the
+with # are comments. Writes DIR/calibration.csv (depth_in_m,
+q_measured_in_m2_per_s,q_model_in_m2_per_s,residual_in_m2_per_s,relative;
+docs/usage.md §4.1), DIR/calibration.svg (fitted rating curve and the
 gaugings) and DIR/calibrated.toml (the case with the fitted value); DIR
 defaults to out/calibrate-<case>. Data that no value in the range
 reproduces are refused (exit 2) with the range and the nearest achievable q.";
@@ -234,15 +235,42 @@ fn parse_gaugings(text: &str, origin: &str) -> Result<Vec<Gauging>, String> {
     Ok(out)
 }
 
+/// One row of calibration.csv ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct PointCsvRow {
+    /// gauged H (m)
+    #[serde(rename = "depth_in_m", serialize_with = "physics::table::e9")]
+    depth: f64,
+    /// gauged q (m²/s)
+    #[serde(
+        rename = "q_measured_in_m2_per_s",
+        serialize_with = "physics::table::e9"
+    )]
+    q_measured: f64,
+    /// model q at the calibrated value (m²/s)
+    #[serde(rename = "q_model_in_m2_per_s", serialize_with = "physics::table::e9")]
+    q_model: f64,
+    /// q_model − q_measured (m²/s)
+    #[serde(rename = "residual_in_m2_per_s", serialize_with = "physics::table::e9")]
+    residual: f64,
+    /// q_model / q_measured − 1 (-)
+    #[serde(serialize_with = "physics::table::e9")]
+    relative: f64,
+}
+
 fn points_csv(cal: &Calibration) -> String {
-    let mut s = String::from("depth,q_measured,q_model,residual,relative\n");
-    for p in &cal.points {
-        s.push_str(&format!(
-            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
-            p.depth, p.q_measured, p.q_model, p.residual, p.relative
-        ));
-    }
-    s
+    let rows: Vec<PointCsvRow> = cal
+        .points
+        .iter()
+        .map(|p| PointCsvRow {
+            depth: p.depth,
+            q_measured: p.q_measured,
+            q_model: p.q_model,
+            residual: p.residual,
+            relative: p.relative,
+        })
+        .collect();
+    physics::table::to_csv(&rows)
 }
 
 fn table(case: &Case, key: Key, cal: &Calibration) -> String {

@@ -21,8 +21,9 @@ Examples:
   roughbed column --discharge 0.02 --depth 0.06    slope for q and depth
 
 The profile CSV has one row per cell face (bed to surface) and the columns
-z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag (m, m/s, 1/s, m, m^2/s, Pa,
-Pa, Pa, m/s^2). U is the mean velocity over max(z_b,0)..H, U_column over z_b..H.";
+z_in_m,u_in_m_per_s,dudz_in_per_s,lm_in_m,nut_in_m2_per_s,tau_turb_in_pa,
+tau_visc_in_pa,tau_total_in_pa,drag_in_m_per_s2 (every CSV names its columns
+name_in_unit, docs/usage.md §4.1). U is the mean velocity over max(z_b,0)..H, U_column over z_b..H.";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]

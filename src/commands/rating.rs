@@ -27,8 +27,9 @@ Depths are free-surface levels H above the datum (flow.depth), discharges
 are per unit width (m^2/s); the slope and the bed come from the case. Every
 point is an independent steady solve (run in parallel); a point equals
 `roughbed column --depth H` exactly. Writes DIR/rating.csv (columns
-depth,q,U,u_star,froude,f,chezy,manning,u_surface in m, m^2/s, m/s, m/s, -,
--, m^0.5/s, s/m^(1/3), m/s) and DIR/rating.svg (depth on the vertical axis);
+depth_in_m,q_in_m2_per_s,U_in_m_per_s,u_star_in_m_per_s,froude,f,
+chezy_in_m1_2_per_s,manning_in_s_per_m1_3,u_surface_in_m_per_s; docs/usage.md
+§4.1) and DIR/rating.svg (depth on the vertical axis);
 DIR defaults to out/rating-<case>.";
 
 #[derive(Debug, clap::Args)]

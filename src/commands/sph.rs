@@ -97,21 +97,40 @@ struct Summary<'a> {
     turbulence: &'a physics::case::Turbulence,
 }
 
+/// The unit of every dimensional entry of summary.json (the others are
+/// dimensionless: trend, share, counts); `stats` mirrors the `stats` entry.
 #[derive(Serialize)]
 struct Units {
     t_end: &'static str,
     averaging_window: &'static str,
+    min_steadiness_window: &'static str,
     q_mean: &'static str,
     q_1d: &'static str,
     nu_numerical_mid_depth: &'static str,
+    stats: StatsUnits,
+}
+
+#[derive(Serialize)]
+struct StatsUnits {
+    wall_seconds: &'static str,
+    particle_steps_per_second: &'static str,
+    dt: &'static str,
+    t: &'static str,
 }
 
 const UNITS: Units = Units {
     t_end: "s",
     averaging_window: "s",
+    min_steadiness_window: "s",
     q_mean: "m^2/s",
     q_1d: "m^2/s",
     nu_numerical_mid_depth: "m^2/s",
+    stats: StatsUnits {
+        wall_seconds: "s",
+        particle_steps_per_second: "1/s",
+        dt: "s",
+        t: "s",
+    },
 };
 
 /// Steadiness is judged over a window of at least
@@ -287,16 +306,10 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         &out.join("history.csv"),
         sph::history_csv(&res.history).as_bytes(),
     )?;
-    // a window that the run ended inside is listed up to the run's end
-    let mut w = String::from("t0_s,t1_s,bin,z_m,u_m_s\n");
-    for win in &res.windows {
-        let t1 = win.t1.min(t_run);
-        for (k, u) in win.u.iter().enumerate() {
-            let z = res.profile.z.get(k).copied().unwrap_or(f64::NAN);
-            w.push_str(&format!("{},{t1},{k},{z:.6e},{u:.9e}\n", win.t0));
-        }
-    }
-    write_file(&out.join("windows.csv"), w.as_bytes())?;
+    write_file(
+        &out.join("windows.csv"),
+        sph::windows_csv(&res.windows, &res.profile.z, t_run).as_bytes(),
+    )?;
     if out.join("vtk").is_dir() {
         write_pvd(&out.join("vtk"))?;
     }

@@ -15,8 +15,9 @@ Examples:
   roughbed spinup --tolerance 0.001 --out out/spin
   roughbed spinup cases/laminar.toml --json
 
-With --out DIR the run writes DIR/history.csv (t,q,u_surface,q_rel) and
-DIR/profiles.csv (u(z) at ten times, one column per time).
+With --out DIR the run writes DIR/history.csv (t_in_s,q_in_m2_per_s,
+u_surface_in_m_per_s,q_rel) and DIR/profiles.csv (u(z) at ten times: z_in_m,
+then one column u_in_m_per_s_at_T_s per time T; docs/usage.md §4.1).
 The time step defaults to T/400 and the time limit to 40 T, with
 T = U_column / (g S0) the acceleration time scale of the steady flow.";
 
@@ -106,22 +107,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     if let Some(dir) = &args.out {
         let dir = out_dir(Some(dir), "spinup", &case)?;
         write_file(&dir.join("history.csv"), run.history_csv().as_bytes())?;
-        let t_end = run.history.last().map_or(0.0, |h| h.t);
-        let times: Vec<f64> = (0..=9).map(|k| t_end * k as f64 / 9.0).collect();
-        let profiles: Vec<_> = times.iter().map(|&t| run.profile_at(t)).collect();
-        let mut csv = String::from("z");
-        for t in &times {
-            csv.push_str(&format!(",u_t{t:.4}"));
-        }
-        csv.push('\n');
-        for k in 0..profiles[0].z.len() {
-            csv.push_str(&format!("{:.9e}", profiles[0].z[k]));
-            for p in &profiles {
-                csv.push_str(&format!(",{:.9e}", p.u[k]));
-            }
-            csv.push('\n');
-        }
-        write_file(&dir.join("profiles.csv"), csv.as_bytes())?;
+        write_file(&dir.join("profiles.csv"), run.profiles_csv(10).as_bytes())?;
         if v != Verbosity::Quiet && !args.json {
             println!("wrote {}/history.csv and profiles.csv", dir.display());
         }

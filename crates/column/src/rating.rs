@@ -58,22 +58,63 @@ impl RatingPoint {
     }
 }
 
-/// Header of [`to_csv`] (SI units: m, m²/s, m/s, m/s, -, -, m^0.5/s,
-/// s/m^(1/3), m/s).
-pub const CSV_HEADER: &str = "depth,q,U,u_star,froude,f,chezy,manning,u_surface";
+/// Header of [`to_csv`] ([`physics::table`]: `name_in_unit`; the names are
+/// those of the JSON points with the unit added).
+pub const CSV_HEADER: &str = "depth_in_m,q_in_m2_per_s,U_in_m_per_s,u_star_in_m_per_s,froude,f,\
+                              chezy_in_m1_2_per_s,manning_in_s_per_m1_3,u_surface_in_m_per_s";
+
+/// One row of [`to_csv`]: a [`RatingPoint`] with the units in the header.
+#[derive(Debug, Default, Serialize)]
+struct RatingCsvRow {
+    /// H (m)
+    #[serde(rename = "depth_in_m", serialize_with = "physics::table::e9")]
+    depth: f64,
+    /// q (m²/s)
+    #[serde(rename = "q_in_m2_per_s", serialize_with = "physics::table::e9")]
+    q: f64,
+    /// U (m/s)
+    #[serde(rename = "U_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_mean: f64,
+    /// u* (m/s)
+    #[serde(rename = "u_star_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_star: f64,
+    /// Fr (-)
+    #[serde(serialize_with = "physics::table::e9")]
+    froude: f64,
+    /// Darcy f (-)
+    #[serde(serialize_with = "physics::table::e9")]
+    f: f64,
+    /// Chézy C (m^0.5/s)
+    #[serde(rename = "chezy_in_m1_2_per_s", serialize_with = "physics::table::e9")]
+    chezy: f64,
+    /// Manning n (s/m^(1/3))
+    #[serde(
+        rename = "manning_in_s_per_m1_3",
+        serialize_with = "physics::table::e9"
+    )]
+    manning: f64,
+    /// u(H) (m/s)
+    #[serde(rename = "u_surface_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_surface: f64,
+}
 
 /// The rating curve as CSV with the header [`CSV_HEADER`], one row per point.
 pub fn to_csv(points: &[RatingPoint]) -> String {
-    let mut s = String::with_capacity(64 + points.len() * 160);
-    s.push_str(CSV_HEADER);
-    s.push('\n');
-    for p in points {
-        s.push_str(&format!(
-            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
-            p.depth, p.q, p.u_mean, p.u_star, p.froude, p.f, p.chezy, p.manning, p.u_surface
-        ));
-    }
-    s
+    let rows: Vec<RatingCsvRow> = points
+        .iter()
+        .map(|p| RatingCsvRow {
+            depth: p.depth,
+            q: p.q,
+            u_mean: p.u_mean,
+            u_star: p.u_star,
+            froude: p.froude,
+            f: p.f,
+            chezy: p.chezy,
+            manning: p.manning,
+            u_surface: p.u_surface,
+        })
+        .collect();
+    physics::table::to_csv(&rows)
 }
 
 /// Why one point of a rating curve failed: which point, its input (depth
@@ -254,6 +295,12 @@ pub fn rating_for_discharges(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The documented header is the one the row struct writes.
+    #[test]
+    fn csv_header_is_the_row_struct_header() {
+        assert_eq!(to_csv(&[]), format!("{CSV_HEADER}\n"));
+    }
 
     #[test]
     fn count_and_step_ranges() {

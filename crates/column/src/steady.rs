@@ -99,27 +99,57 @@ impl Profile {
         self.u[k - 1] + t * (self.u[k] - self.u[k - 1])
     }
 
-    /// CSV with the header `z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag`
-    /// (SI units: m, m/s, 1/s, m, m²/s, Pa, Pa, Pa, m/s²).
+    /// CSV with the header `z_in_m,u_in_m_per_s,dudz_in_per_s,lm_in_m,
+    /// nut_in_m2_per_s,tau_turb_in_pa,tau_visc_in_pa,tau_total_in_pa,
+    /// drag_in_m_per_s2` ([`physics::table`]), one row per cell face.
     pub fn to_csv(&self) -> String {
-        let mut s = String::with_capacity(self.z.len() * 160);
-        s.push_str("z,u,dudz,lm,nut,tau_turb,tau_visc,tau_total,drag\n");
-        for k in 0..self.z.len() {
-            s.push_str(&format!(
-                "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
-                self.z[k],
-                self.u[k],
-                self.dudz[k],
-                self.lm[k],
-                self.nut[k],
-                self.tau_turb[k],
-                self.tau_visc[k],
-                self.tau_total[k],
-                self.drag[k]
-            ));
-        }
-        s
+        let rows: Vec<ProfileRow> = (0..self.z.len())
+            .map(|k| ProfileRow {
+                z: self.z[k],
+                u: self.u[k],
+                dudz: self.dudz[k],
+                lm: self.lm[k],
+                nut: self.nut[k],
+                tau_turb: self.tau_turb[k],
+                tau_visc: self.tau_visc[k],
+                tau_total: self.tau_total[k],
+                drag: self.drag[k],
+            })
+            .collect();
+        physics::table::to_csv(&rows)
     }
+}
+
+/// One row of [`Profile::to_csv`] (docs/usage.md "Output files").
+#[derive(Debug, Default, Serialize)]
+struct ProfileRow {
+    /// z (m)
+    #[serde(rename = "z_in_m", serialize_with = "physics::table::e9")]
+    z: f64,
+    /// u (m/s)
+    #[serde(rename = "u_in_m_per_s", serialize_with = "physics::table::e9")]
+    u: f64,
+    /// du/dz (1/s)
+    #[serde(rename = "dudz_in_per_s", serialize_with = "physics::table::e9")]
+    dudz: f64,
+    /// l_m (m)
+    #[serde(rename = "lm_in_m", serialize_with = "physics::table::e9")]
+    lm: f64,
+    /// ν_t (m²/s)
+    #[serde(rename = "nut_in_m2_per_s", serialize_with = "physics::table::e9")]
+    nut: f64,
+    /// τ_turb (Pa)
+    #[serde(rename = "tau_turb_in_pa", serialize_with = "physics::table::e9")]
+    tau_turb: f64,
+    /// τ_visc (Pa)
+    #[serde(rename = "tau_visc_in_pa", serialize_with = "physics::table::e9")]
+    tau_visc: f64,
+    /// τ_total (Pa)
+    #[serde(rename = "tau_total_in_pa", serialize_with = "physics::table::e9")]
+    tau_total: f64,
+    /// drag acceleration (m/s²)
+    #[serde(rename = "drag_in_m_per_s2", serialize_with = "physics::table::e9")]
+    drag: f64,
 }
 
 /// Surface velocity u(H) (m/s): the top cell value plus the integral of the

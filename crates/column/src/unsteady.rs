@@ -130,22 +130,61 @@ impl Spinup {
         u0.iter().zip(u1).map(|(a, b)| a + w * (b - a)).collect()
     }
 
-    /// CSV of the history: `t,q,u_surface,q_rel` (s, m²/s, m/s, -), with
-    /// q_rel = q / q_steady.
+    /// CSV of the history: `t_in_s,q_in_m2_per_s,u_surface_in_m_per_s,q_rel`
+    /// ([`physics::table`]), with q_rel = q / q_steady.
     pub fn history_csv(&self) -> String {
         let qs = self.steady.summary.q;
-        let mut s = String::from("t,q,u_surface,q_rel\n");
-        for h in &self.history {
-            s.push_str(&format!(
-                "{:.6e},{:.9e},{:.9e},{:.9e}\n",
-                h.t,
-                h.q,
-                h.u_surface,
-                h.q / qs
-            ));
-        }
-        s
+        let rows: Vec<HistoryCsvRow> = self
+            .history
+            .iter()
+            .map(|h| HistoryCsvRow {
+                t: h.t,
+                q: h.q,
+                u_surface: h.u_surface,
+                q_rel: h.q / qs,
+            })
+            .collect();
+        physics::table::to_csv(&rows)
     }
+
+    /// CSV of the velocity profile at `n` evenly spaced times from 0 to the
+    /// end of the run, one column per time: `z_in_m,u_in_m_per_s_at_0.0000_s,
+    /// u_in_m_per_s_at_1.3825_s,…` ([`physics::table`]; the time in s, 4
+    /// decimals).
+    pub fn profiles_csv(&self, n: usize) -> String {
+        let t_end = self.history.last().map_or(0.0, |h| h.t);
+        let last = n.saturating_sub(1).max(1) as f64;
+        let times: Vec<f64> = (0..n).map(|k| t_end * k as f64 / last).collect();
+        let profiles: Vec<Profile> = times.iter().map(|&t| self.profile_at(t)).collect();
+        let mut header = vec!["z_in_m".to_string()];
+        header.extend(times.iter().map(|t| format!("u_in_m_per_s_at_{t:.4}_s")));
+        let z = profiles.first().map_or(&[][..], |p| &p.z[..]);
+        let rows: Vec<Vec<f64>> = (0..z.len())
+            .map(|k| {
+                std::iter::once(z[k])
+                    .chain(profiles.iter().map(|p| p.u[k]))
+                    .collect()
+            })
+            .collect();
+        physics::table::to_csv_columns(&header, &rows)
+    }
+}
+
+/// One row of [`Spinup::history_csv`].
+#[derive(Debug, Default, Serialize)]
+struct HistoryCsvRow {
+    /// t (s)
+    #[serde(rename = "t_in_s", serialize_with = "physics::table::e6")]
+    t: f64,
+    /// q (m²/s)
+    #[serde(rename = "q_in_m2_per_s", serialize_with = "physics::table::e9")]
+    q: f64,
+    /// u(H) (m/s)
+    #[serde(rename = "u_surface_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_surface: f64,
+    /// q / q_steady (-)
+    #[serde(serialize_with = "physics::table::e9")]
+    q_rel: f64,
 }
 
 /// Spin-up of the case from `start` to the steady state (docs/column.md).

@@ -9,6 +9,7 @@
 //!   so the two models cannot drift apart.
 //! * [`io`]: atomic file writes used by every output path.
 //! * [`numeric`]: the least-squares line and the FNV-1a hash, defined once.
+//! * [`table`]: the CSV output layer (row structs, one header convention).
 //!
 //! Units are SI throughout (m, s, kg, Pa); the unit of every field is in its
 //! doc comment.
@@ -17,6 +18,7 @@ pub mod case;
 pub mod closures;
 pub mod io;
 pub mod numeric;
+pub mod table;
 
 pub use case::{
     Case, CaseError, Init, Integrator, KernelCorrection, KernelKind, PressureGradient,

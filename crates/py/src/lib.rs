@@ -224,7 +224,8 @@ fn normal_depth<'py>(
 
 /// Rating curve at the free-surface levels `depths` (m), solved in
 /// parallel: a dict of numpy arrays depth, q, U, u_star, froude, f, chezy,
-/// manning, u_surface (the columns of `roughbed rating`'s CSV).
+/// manning, u_surface (the keys of `roughbed rating --json`; its CSV adds
+/// the units to the names, docs/usage.md §4.1).
 #[pyfunction]
 #[pyo3(signature = (depths, case=None, set=None, **kwargs))]
 fn rating<'py>(

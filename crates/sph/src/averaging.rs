@@ -168,41 +168,75 @@ pub struct BinProfile {
     pub time_samples: u64,
 }
 
-fn csv_num(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:.9e}")
-    } else {
-        "nan".into()
-    }
+/// One row of [`BinProfile::to_csv`] ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct BinCsvRow {
+    /// bin centre (m)
+    #[serde(rename = "z_in_m", serialize_with = "physics::table::e9")]
+    z: f64,
+    /// mean sample height (m)
+    #[serde(rename = "z_mean_in_m", serialize_with = "physics::table::e9")]
+    z_mean: f64,
+    /// ⟨u⟩ (m/s)
+    #[serde(rename = "u_in_m_per_s", serialize_with = "physics::table::e9")]
+    u: f64,
+    /// ⟨w⟩ (m/s)
+    #[serde(rename = "w_in_m_per_s", serialize_with = "physics::table::e9")]
+    w: f64,
+    /// ⟨ρ⟩ (kg/m³)
+    #[serde(rename = "rho_in_kg_per_m3", serialize_with = "physics::table::e9")]
+    rho: f64,
+    /// ⟨p⟩ (Pa)
+    #[serde(rename = "p_in_pa", serialize_with = "physics::table::e9")]
+    p: f64,
+    /// modelled stress (Pa)
+    #[serde(rename = "tau_model_in_pa", serialize_with = "physics::table::e9")]
+    tau_model: f64,
+    /// viscous stress (Pa)
+    #[serde(rename = "tau_visc_in_pa", serialize_with = "physics::table::e9")]
+    tau_visc: f64,
+    /// resolved −ρ⟨u′w′⟩ (Pa)
+    #[serde(rename = "tau_reynolds_in_pa", serialize_with = "physics::table::e9")]
+    tau_reynolds: f64,
+    /// total (Pa)
+    #[serde(rename = "tau_total_in_pa", serialize_with = "physics::table::e9")]
+    tau_total: f64,
+    /// drag acceleration (m/s²)
+    #[serde(rename = "drag_in_m_per_s2", serialize_with = "physics::table::e9")]
+    drag: f64,
+    /// u rms (m/s)
+    #[serde(rename = "u_rms_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_rms: f64,
+    /// w rms (m/s)
+    #[serde(rename = "w_rms_in_m_per_s", serialize_with = "physics::table::e9")]
+    w_rms: f64,
+    /// particle samples (-)
+    samples: u64,
 }
 
 impl BinProfile {
-    /// CSV with a header row naming each column and its unit.
+    /// CSV with a header row naming each column and its unit
+    /// ([`physics::table`]: `z_in_m,z_mean_in_m,u_in_m_per_s,…,samples`).
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(
-            "z_m,z_mean_m,u_m_s,w_m_s,rho_kg_m3,p_pa,tau_model_pa,tau_visc_pa,tau_reynolds_pa,\
-             tau_total_pa,drag_m_s2,u_rms_m_s,w_rms_m_s,samples\n",
-        );
-        for k in 0..self.z.len() {
-            let row = [
-                self.z[k],
-                self.z_mean[k],
-                self.u[k],
-                self.w[k],
-                self.rho[k],
-                self.p[k],
-                self.tau_model[k],
-                self.tau_visc[k],
-                self.tau_reynolds[k],
-                self.tau_total[k],
-                self.drag[k],
-                self.u_rms[k],
-                self.w_rms[k],
-            ];
-            let cols: Vec<String> = row.iter().map(|v| csv_num(*v)).collect();
-            s.push_str(&format!("{},{}\n", cols.join(","), self.samples[k]));
-        }
-        s
+        let rows: Vec<BinCsvRow> = (0..self.z.len())
+            .map(|k| BinCsvRow {
+                z: self.z[k],
+                z_mean: self.z_mean[k],
+                u: self.u[k],
+                w: self.w[k],
+                rho: self.rho[k],
+                p: self.p[k],
+                tau_model: self.tau_model[k],
+                tau_visc: self.tau_visc[k],
+                tau_reynolds: self.tau_reynolds[k],
+                tau_total: self.tau_total[k],
+                drag: self.drag[k],
+                u_rms: self.u_rms[k],
+                w_rms: self.w_rms[k],
+                samples: self.samples[k],
+            })
+            .collect();
+        physics::table::to_csv(&rows)
     }
 
     /// Linear interpolation of ⟨u⟩ at z (clamped to the end bins).
@@ -388,28 +422,55 @@ pub struct PlaneFlux {
     pub nu_numerical: Vec<f64>,
 }
 
+/// One row of [`PlaneFlux::to_csv`] ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct PlaneCsvRow {
+    /// plane height (m)
+    #[serde(rename = "z_in_m", serialize_with = "physics::table::e9")]
+    z: f64,
+    /// pressure pairs (Pa)
+    #[serde(rename = "pressure_in_pa", serialize_with = "physics::table::e9")]
+    pressure: f64,
+    /// laminar pairs (Pa)
+    #[serde(rename = "laminar_in_pa", serialize_with = "physics::table::e9")]
+    laminar: f64,
+    /// turbulent-model pairs (Pa)
+    #[serde(rename = "turbulent_in_pa", serialize_with = "physics::table::e9")]
+    turbulent: f64,
+    /// resolved −ρ⟨u′w′⟩ (Pa)
+    #[serde(rename = "reynolds_in_pa", serialize_with = "physics::table::e9")]
+    reynolds: f64,
+    /// total (Pa)
+    #[serde(rename = "total_in_pa", serialize_with = "physics::table::e9")]
+    total: f64,
+    /// ∂⟨u⟩/∂z (1/s)
+    #[serde(rename = "dudz_in_per_s", serialize_with = "physics::table::e9")]
+    dudz: f64,
+    /// implied numerical viscosity (m²/s)
+    #[serde(
+        rename = "nu_numerical_in_m2_per_s",
+        serialize_with = "physics::table::e9"
+    )]
+    nu_numerical: f64,
+}
+
 impl PlaneFlux {
-    /// CSV with a header row naming each column and its unit.
+    /// CSV with a header row naming each column and its unit
+    /// ([`physics::table`]: `z_in_m,pressure_in_pa,…,nu_numerical_in_m2_per_s`).
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(
-            "z_m,pressure_pa,laminar_pa,turbulent_pa,reynolds_pa,total_pa,dudz_1_s,nu_numerical_m2_s\n",
-        );
-        for k in 0..self.z.len() {
-            let row = [
-                self.z[k],
-                self.pressure[k],
-                self.laminar[k],
-                self.turbulent[k],
-                self.reynolds[k],
-                self.total[k],
-                self.dudz[k],
-                self.nu_numerical[k],
-            ];
-            let cols: Vec<String> = row.iter().map(|v| csv_num(*v)).collect();
-            s.push_str(&cols.join(","));
-            s.push('\n');
-        }
-        s
+        let rows: Vec<PlaneCsvRow> = (0..self.z.len())
+            .map(|k| PlaneCsvRow {
+                z: self.z[k],
+                pressure: self.pressure[k],
+                laminar: self.laminar[k],
+                turbulent: self.turbulent[k],
+                reynolds: self.reynolds[k],
+                total: self.total[k],
+                dudz: self.dudz[k],
+                nu_numerical: self.nu_numerical[k],
+            })
+            .collect();
+        physics::table::to_csv(&rows)
     }
 }
 

@@ -151,17 +151,92 @@ pub struct HistoryRow {
     pub z_mean: f64,
 }
 
-/// History as CSV with a header naming the units.
+/// One row of [`history_csv`] ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct HistoryCsvRow {
+    /// t (s)
+    #[serde(rename = "t_in_s", serialize_with = "physics::table::e9")]
+    t: f64,
+    /// q (m²/s)
+    #[serde(rename = "q_in_m2_per_s", serialize_with = "physics::table::e9")]
+    q: f64,
+    /// kinetic energy per unit width (J/m²)
+    #[serde(
+        rename = "kinetic_energy_in_j_per_m2",
+        serialize_with = "physics::table::e9"
+    )]
+    kinetic_energy: f64,
+    /// max |u| (m/s)
+    #[serde(rename = "u_max_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_max: f64,
+    /// density spread (-)
+    #[serde(serialize_with = "physics::table::e9")]
+    density_spread: f64,
+    /// time step (s)
+    #[serde(rename = "dt_in_s", serialize_with = "physics::table::e9")]
+    dt: f64,
+    /// mean fluid-particle height (m)
+    #[serde(rename = "z_mean_in_m", serialize_with = "physics::table::e9")]
+    z_mean: f64,
+}
+
+/// History as CSV with a header naming the units: `t_in_s,q_in_m2_per_s,
+/// kinetic_energy_in_j_per_m2,u_max_in_m_per_s,density_spread,dt_in_s,
+/// z_mean_in_m` ([`physics::table`]).
 pub fn history_csv(h: &[HistoryRow]) -> String {
-    let mut s =
-        String::from("t_s,q_m2_s,kinetic_energy_j_m2,u_max_m_s,density_spread,dt_s,z_mean_m\n");
-    for r in h {
-        s.push_str(&format!(
-            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
-            r.t, r.q, r.kinetic_energy, r.u_max, r.density_spread, r.dt, r.z_mean
-        ));
+    let rows: Vec<HistoryCsvRow> = h
+        .iter()
+        .map(|r| HistoryCsvRow {
+            t: r.t,
+            q: r.q,
+            kinetic_energy: r.kinetic_energy,
+            u_max: r.u_max,
+            density_spread: r.density_spread,
+            dt: r.dt,
+            z_mean: r.z_mean,
+        })
+        .collect();
+    physics::table::to_csv(&rows)
+}
+
+/// One row of [`windows_csv`] ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct WindowCsvRow {
+    /// window start (s)
+    #[serde(rename = "t0_in_s", serialize_with = "physics::table::shortest")]
+    t0: f64,
+    /// window end (s)
+    #[serde(rename = "t1_in_s", serialize_with = "physics::table::shortest")]
+    t1: f64,
+    /// bin index (-)
+    bin: usize,
+    /// bin centre (m)
+    #[serde(rename = "z_in_m", serialize_with = "physics::table::e6")]
+    z: f64,
+    /// ⟨u⟩ in the window (m/s)
+    #[serde(rename = "u_in_m_per_s", serialize_with = "physics::table::e9")]
+    u: f64,
+}
+
+/// The drift windows as CSV, one row per window and bin:
+/// `t0_in_s,t1_in_s,bin,z_in_m,u_in_m_per_s` ([`physics::table`]). `z` are
+/// the bin centres; a window that the run ended inside is listed up to the
+/// run's end `t_run`, never past it.
+pub fn windows_csv(windows: &[WindowProfile], z: &[f64], t_run: f64) -> String {
+    let mut rows = Vec::new();
+    for win in windows {
+        let t1 = win.t1.min(t_run);
+        for (k, &u) in win.u.iter().enumerate() {
+            rows.push(WindowCsvRow {
+                t0: win.t0,
+                t1,
+                bin: k,
+                z: z.get(k).copied().unwrap_or(f64::NAN),
+                u,
+            });
+        }
     }
-    s
+    physics::table::to_csv(&rows)
 }
 
 /// Run statistics.

@@ -276,6 +276,7 @@ fn run_one(
             "average_from": plan.average_from,
             "t_end": plan.t_end,
             "case": case,
+            "units": crate::studies::summary_units(),
         });
         write(
             &dir.join("summary.json"),

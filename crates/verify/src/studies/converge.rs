@@ -197,7 +197,11 @@ pub fn converge(
     })?;
     write(
         &out_dir.join("summary.json"),
-        &serde_json::to_string_pretty(&rows).expect("serialisable"),
+        &serde_json::to_string_pretty(&serde_json::json!({
+            "units": super::summary_units(),
+            "rows": rows,
+        }))
+        .expect("serialisable"),
     )?;
     Ok(ConvergeOutcome {
         rows,

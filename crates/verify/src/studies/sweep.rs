@@ -191,7 +191,11 @@ pub fn sweep(
     })?;
     write(
         &out_dir.join("summary.json"),
-        &serde_json::to_string_pretty(&rows).expect("serialisable"),
+        &serde_json::to_string_pretty(&serde_json::json!({
+            "units": super::summary_units(),
+            "rows": rows,
+        }))
+        .expect("serialisable"),
     )?;
     Ok(SweepOutcome {
         rows,

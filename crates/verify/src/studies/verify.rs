@@ -123,6 +123,7 @@ pub fn verify(
             "label": r.label, "metrics": r.metrics, "stats": r.output.stats,
         })).collect::<Vec<_>>(),
         "wall_seconds": wall_seconds,
+        "units": super::summary_units(),
     });
     write(
         &opts.out_dir.join("summary.json"),
