@@ -277,7 +277,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let opts = sph::RunOptions {
         init_profile,
-        t_end,
+        t_end: Some(t_end),
         checkpoint_dir: Some(ck_dir.clone()),
         resume: args.resume.is_some(),
         stop: Some(stop.clone()),

@@ -87,8 +87,8 @@ pub struct RunOptions {
     /// Initial velocity table (z (m), u (m/s)), linear interpolation, already
     /// scaled; `None` starts at rest (an error if the case says `init = column`).
     pub init_profile: Option<Vec<(f64, f64)>>,
-    /// End time (s); 0 = `case.sph.t_end`.
-    pub t_end: f64,
+    /// End time (s); `None` = `case.sph.t_end`.
+    pub t_end: Option<f64>,
     /// Directory for `checkpoint.bin` (written every `sph.checkpoint_every`
     /// s, at the end and on interrupt); `None` = no checkpoints.
     pub checkpoint_dir: Option<PathBuf>,
@@ -108,11 +108,16 @@ pub struct RunOptions {
     /// the cores of finished runs to the ones still going. Results do not
     /// depend on the thread count.
     pub thread_budget: Option<Arc<std::sync::atomic::AtomicUsize>>,
-    /// Blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-); 0 = 0.05.
-    pub density_limit: f64,
-    /// Drift-window length (s); 0 = a quarter of the averaging interval.
-    pub window: f64,
+    /// Blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-); `None` =
+    /// [`DEFAULT_DENSITY_LIMIT`].
+    pub density_limit: Option<f64>,
+    /// Drift-window length (s); `None` = a quarter of the averaging
+    /// interval (at least `sph.sample_every`).
+    pub window: Option<f64>,
 }
+
+/// Default blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-): 5 % off hydrostatic.
+pub const DEFAULT_DENSITY_LIMIT: f64 = 0.05;
 
 /// Progress report (called about 5 times per wall second).
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -342,11 +347,13 @@ pub fn run(
         )),
         None => None,
     };
-    let t_end = if opts.t_end > 0.0 {
-        opts.t_end
-    } else {
-        case.sph.t_end
+    let positive = |name: &str, v: Option<f64>| match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(SphError::Options(format!(
+            "RunOptions::{name} = {x}: must be a positive number of seconds or None"
+        ))),
+        _ => Ok(v),
     };
+    let t_end = positive("t_end", opts.t_end)?.unwrap_or(case.sph.t_end);
     case.check_sph()
         .map_err(|e| SphError::Options(format!("case not runnable by SPH: {e}")))?;
     if opts.resume && opts.checkpoint_dir.is_none() {
@@ -356,15 +363,15 @@ pub fn run(
     }
     let s = &case.sph;
     let avg_from = s.average_from;
-    let window = if opts.window > 0.0 {
-        opts.window
-    } else {
-        ((s.t_end - avg_from) / 4.0).max(s.sample_every)
-    };
-    let density_limit = if opts.density_limit > 0.0 {
-        opts.density_limit
-    } else {
-        0.05
+    let window = positive("window", opts.window)?
+        .unwrap_or_else(|| ((s.t_end - avg_from) / 4.0).max(s.sample_every));
+    let density_limit = match opts.density_limit {
+        Some(d) if !(d.is_finite() && d > 0.0) => {
+            return Err(SphError::Options(format!(
+                "RunOptions::density_limit = {d}: must be a positive fraction or None"
+            )))
+        }
+        d => d.unwrap_or(DEFAULT_DENSITY_LIMIT),
     };
     let mut lp = if opts.resume {
         let dir = opts.checkpoint_dir.as_ref().unwrap();
@@ -659,5 +666,47 @@ mod trend_tests {
         assert_eq!(flat, 0.0);
         // too few samples in the window: not a number, so never "steady"
         assert!(trend(&rows(&t, |_| 0.02), 99.5).0.is_nan());
+    }
+}
+
+#[cfg(test)]
+mod options_tests {
+    use super::*;
+
+    /// A non-positive or non-finite option is refused with its name, not
+    /// taken as "use the default" (`None` is the default).
+    #[test]
+    fn non_positive_options_are_refused() {
+        let case = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.005"])
+            .unwrap();
+        for (opts, name) in [
+            (
+                RunOptions {
+                    t_end: Some(0.0),
+                    ..Default::default()
+                },
+                "t_end",
+            ),
+            (
+                RunOptions {
+                    window: Some(-1.0),
+                    ..Default::default()
+                },
+                "window",
+            ),
+            (
+                RunOptions {
+                    density_limit: Some(f64::NAN),
+                    ..Default::default()
+                },
+                "density_limit",
+            ),
+        ] {
+            match run(&case, &opts, &mut |_| {}) {
+                Err(SphError::Options(m)) => assert!(m.contains(name), "{m}"),
+                other => panic!("{name}: expected an options error, got {other:?}"),
+            }
+        }
     }
 }

@@ -46,7 +46,7 @@ fn resume_equals_uninterrupted() {
     sph::run(
         &c,
         &RunOptions {
-            t_end: 0.06,
+            t_end: Some(0.06),
             checkpoint_dir: Some(db.clone()),
             ..Default::default()
         },

@@ -5,7 +5,7 @@ use std::time::Instant;
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut sets = Vec::new();
-    let mut t_end = 0.0;
+    let mut t_end = None;
     let mut threads = None;
     let mut i = 0;
     while i < args.len() {
@@ -15,7 +15,7 @@ fn main() {
                 i += 1;
             }
             "--t-end" => {
-                t_end = args[i + 1].parse().unwrap();
+                t_end = Some(args[i + 1].parse().unwrap());
                 i += 1;
             }
             "--threads" => {

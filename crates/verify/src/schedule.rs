@@ -248,7 +248,7 @@ fn run_one(
             .collect();
     let opts = sph::RunOptions {
         init_profile: Some(table),
-        t_end: plan.t_end,
+        t_end: Some(plan.t_end),
         threads: plan.threads,
         thread_budget,
         ..Default::default()
