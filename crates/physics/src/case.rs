@@ -24,8 +24,6 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
-use crate::closures::{Closure, Drag};
-
 /// The paper case (Kazemi et al., Table 2), compiled into the binary.
 pub const PAPER_CASE_TOML: &str = include_str!("../../../cases/kazemi2017.toml");
 
@@ -526,16 +524,6 @@ impl Case {
     /// Linear shear law of steady uniform flow, τ(z) = ρ g S0 (H − z) (Pa).
     pub fn linear_shear_stress(&self, z: f64) -> f64 {
         self.flow.density * self.flow.gravity * self.flow.slope * (self.flow.depth - z)
-    }
-
-    /// The turbulence closure of this case.
-    pub fn closure(&self) -> Closure {
-        Closure::from_case(self)
-    }
-
-    /// The bed-drag law of this case.
-    pub fn drag(&self) -> Drag {
-        Drag::from_case(self)
     }
 
     /// h = smoothing_ratio · d_p (m): SPH smoothing length.

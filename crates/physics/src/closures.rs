@@ -50,6 +50,21 @@ pub enum Closure {
     KEpsilon(KEpsilon),
 }
 
+// The closure and the drag law of a case are defined here, beside the
+// laws, so that the case schema (case.rs) does not depend on the closures:
+// the dependency runs one way, closures -> case.
+impl Case {
+    /// The turbulence closure of this case.
+    pub fn closure(&self) -> Closure {
+        Closure::from_case(self)
+    }
+
+    /// The bed-drag law of this case.
+    pub fn drag(&self) -> Drag {
+        Drag::from_case(self)
+    }
+}
+
 impl Closure {
     /// The closure of a case (Δ = sph.particle_spacing for SPS).
     pub fn from_case(case: &Case) -> Closure {
