@@ -409,3 +409,35 @@ fn cases_resolved_prints_a_runnable_case() {
     assert_eq!(a["q"], b["q"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--resolved` says where every value came from: the case file and line,
+/// `--set`, the grain-size derivation, or the paper-case default.
+#[test]
+fn cases_resolved_names_the_origin_of_every_key() {
+    let o = roughbed(&[
+        "cases",
+        "gravel-reach",
+        "--resolved",
+        "--set",
+        "flow.slope=0.003",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    for want in [
+        "depth = 1.5  # bundled case gravel-reach:",
+        "slope = 0.003  # --set flow.slope=0.003",
+        "viscosity = 0.000001  # default (paper case)",
+        "level = -0.02  # derived from bed.grain_diameter = 0.06 m",
+    ] {
+        assert!(text.contains(want), "`{want}` missing in\n{text}");
+    }
+    // every key line carries its origin
+    for line in text.lines() {
+        let t = line.trim();
+        if t.contains(" = ") && !t.starts_with('#') {
+            assert!(t.contains("  # "), "no origin on `{t}`");
+        }
+    }
+    let o = roughbed(&["cases", "--set", "flow.slope=0.003"]);
+    assert_eq!(o.status.code(), Some(2), "--set without --resolved");
+}

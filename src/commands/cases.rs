@@ -12,7 +12,8 @@ Examples:
   roughbed cases                      list the bundled cases
   roughbed cases laminar > my.toml    write the laminar case to a file to edit
   roughbed column my.toml             run it
-  roughbed cases gravel-reach --resolved   every key, with the values derived from the grain size";
+  roughbed cases gravel-reach --resolved   every key, with the values derived from the grain size
+  roughbed cases my.toml --resolved --set flow.depth=0.3   every key and where its value came from";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]
@@ -21,10 +22,14 @@ pub struct Args {
     #[arg(value_name = "NAME")]
     pub name: Option<String>,
     /// Print the resolved case (every key, defaults and values derived from
-    /// bed.grain_diameter included) instead of the file; NAME may also be a
-    /// case file.
+    /// bed.grain_diameter included, each with where its value came from:
+    /// file:line, --set, derived, or the paper-case default) instead of the
+    /// file; NAME may also be a case file.
     #[arg(long, requires = "name")]
     pub resolved: bool,
+    /// With --resolved: override a case key, e.g. `--set flow.depth=0.3` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "resolved")]
+    pub set: Vec<String>,
 }
 
 pub fn run(args: Args, _v: Verbosity) -> anyhow::Result<()> {
@@ -32,7 +37,7 @@ pub fn run(args: Args, _v: Verbosity) -> anyhow::Result<()> {
         let name = args.name.as_deref().unwrap_or_default();
         let case = super::CaseArgs {
             case: Some(name.into()),
-            set: Vec::new(),
+            set: args.set.clone(),
         }
         .load()?;
         for k in physics::GRAIN_DERIVED_KEYS {
@@ -40,7 +45,7 @@ pub fn run(args: Args, _v: Verbosity) -> anyhow::Result<()> {
                 println!("# {k}: {}", case.origins.of(k));
             }
         }
-        print!("{}", case.to_toml());
+        print!("{}", case.to_toml_with_origins());
         return Ok(());
     }
     match args.name {

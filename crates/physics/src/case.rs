@@ -438,6 +438,8 @@ impl Case {
                 origin: syntax_origin(origin, text, &e),
                 message: e.message().to_string(),
             })?;
+        // keys a case file leaves out that are filled in from the file itself
+        let mut from_file: Vec<&str> = Vec::new();
         if let Some(path) = file {
             if user.is_empty() {
                 return Err(CaseError::Empty {
@@ -460,8 +462,10 @@ impl Case {
                 .collect();
             if !user.contains_key("name") && !name.is_empty() {
                 user.insert("name".into(), Value::String(name));
+                from_file.push("name");
             }
             if !user.contains_key("description") {
+                from_file.push("description");
                 user.insert(
                     "description".into(),
                     Value::String(format!(
@@ -476,6 +480,9 @@ impl Case {
         merge(&base, &mut merged, &user, "", &mut origins, &|key| {
             format!("{origin}:{}", lines.line(key))
         })?;
+        for k in from_file {
+            origins.insert(k.into(), format!("from the file name {origin}"));
+        }
         for o in overrides {
             apply_override(&base, &mut merged, o, &mut origins)?;
         }
@@ -504,6 +511,41 @@ impl Case {
     /// The resolved case as TOML (every key).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a case always serialises")
+    }
+
+    /// The resolved case as TOML ([`Case::to_toml`]) with where each key's
+    /// value came from as a comment at the end of its line: the file and
+    /// line, `--set`, derived from the grain size, or the paper-case
+    /// default. Still a valid case file.
+    pub fn to_toml_with_origins(&self) -> String {
+        let mut out = String::new();
+        let mut section = String::new();
+        let mut in_multiline = false;
+        for line in self.to_toml().lines() {
+            let t = line.trim();
+            out.push_str(line);
+            if in_multiline {
+                // inside a multi-line string: nothing to annotate until it closes
+                in_multiline = !(t.contains("\"\"\"") || t.contains("'''"));
+            } else if t.starts_with('[') && t.ends_with(']') {
+                section = t[1..t.len() - 1].to_string();
+            } else if let Some((k, v)) = t.split_once(" = ") {
+                let v = v.trim();
+                let opens = |q: &str| v.starts_with(q) && !(v.len() >= 6 && v.ends_with(q));
+                if opens("\"\"\"") || opens("'''") {
+                    in_multiline = true;
+                } else {
+                    let key = if section.is_empty() {
+                        k.to_string()
+                    } else {
+                        format!("{section}.{k}")
+                    };
+                    out.push_str(&format!("  # {}", self.origins.of(&key)));
+                }
+            }
+            out.push('\n');
+        }
+        out
     }
 
     /// A stable 64-bit FNV-1a hash of the resolved case (for checkpoints).
