@@ -226,7 +226,7 @@ pub fn table(case: &Case, s: &Steady, solved_for: &str, v: Verbosity) -> String 
     t.push_str(&format!(
         "  closure {}, {} cells (stretching {}), {} Newton iterations (+{} on coarser grids), \
          residual {:.1e}\n",
-        model_name(case),
+        case.turbulence.model.name(),
         m.cells,
         case.column.stretching,
         m.iterations,
@@ -350,13 +350,4 @@ pub fn table(case: &Case, s: &Steady, solved_for: &str, v: Verbosity) -> String 
         t.push('\n');
     }
     t
-}
-
-fn model_name(case: &Case) -> &'static str {
-    match case.turbulence.model {
-        physics::TurbulenceModel::MixingLength => "mixing-length",
-        physics::TurbulenceModel::Sps => "sps",
-        physics::TurbulenceModel::Laminar => "laminar",
-        physics::TurbulenceModel::KEpsilon => "k-epsilon",
-    }
 }

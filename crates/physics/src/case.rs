@@ -154,6 +154,42 @@ pub enum Init {
     Column,
 }
 
+/// The spelling of a choice value in a case file: its serde name, the one
+/// definition of it (error messages, reports and the CLI use this).
+pub fn value_name<T: Serialize>(v: &T) -> String {
+    match Value::try_from(v) {
+        Ok(Value::String(s)) => s,
+        other => panic!("a choice value serialises to a string, got {other:?}"),
+    }
+}
+
+/// `ALL` (every value, in the order error messages list them) and `name()`
+/// ([`value_name`]) for a choice enum.
+macro_rules! choice_values {
+    ($t:ident, [$($v:ident),+ $(,)?]) => {
+        impl $t {
+            /// Every value, in the order error messages list them.
+            pub const ALL: &'static [$t] = &[$($t::$v),+];
+            /// The spelling in a case file ([`value_name`]).
+            pub fn name(self) -> String {
+                value_name(&self)
+            }
+        }
+        // does not compile when a variant is missing from the list
+        const _: fn($t) = |v| match v {
+            $($t::$v => ()),+
+        };
+    };
+}
+
+choice_values!(TurbulenceModel, [MixingLength, Sps, Laminar, KEpsilon]);
+choice_values!(KernelKind, [Cubic, Wendland]);
+choice_values!(WallKind, [Adami, Dbc]);
+choice_values!(PressureGradient, [Paper, Difference, HydrostaticSplit]);
+choice_values!(Init, [Rest, Column]);
+choice_values!(KernelCorrection, [Off, Pressure]);
+choice_values!(Integrator, [Symplectic, PredictorCorrector]);
+
 /// `[flow]`: the water column.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Flow {
@@ -944,17 +980,25 @@ impl Reader<'_> {
     }
 }
 
-fn choices(key: &str) -> &'static str {
+/// The allowed values of a choice key, as error messages list them.
+fn choices(key: &str) -> String {
     match key {
-        "turbulence.model" => "\"mixing-length\", \"sps\", \"laminar\", \"k-epsilon\"",
-        "sph.kernel" => "\"cubic\", \"wendland\"",
-        "sph.wall" => "\"adami\", \"dbc\"",
-        "sph.pressure_gradient" => "\"paper\", \"difference\", \"hydrostatic-split\"",
-        "sph.init" => "\"rest\", \"column\"",
-        "sph.kernel_correction" => "\"off\", \"pressure\"",
-        "sph.integrator" => "\"symplectic\", \"predictor-corrector\"",
-        _ => "the documented values",
+        "turbulence.model" => quoted(TurbulenceModel::ALL),
+        "sph.kernel" => quoted(KernelKind::ALL),
+        "sph.wall" => quoted(WallKind::ALL),
+        "sph.pressure_gradient" => quoted(PressureGradient::ALL),
+        "sph.init" => quoted(Init::ALL),
+        "sph.kernel_correction" => quoted(KernelCorrection::ALL),
+        "sph.integrator" => quoted(Integrator::ALL),
+        _ => "the documented values".into(),
     }
+}
+
+fn quoted<T: Serialize>(all: &[T]) -> String {
+    all.iter()
+        .map(|v| format!("\"{}\"", value_name(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Merge `user` into `merged`, rejecting keys that `base` does not have and
@@ -1365,6 +1409,32 @@ mod tests {
                 .wall_layers(),
             5
         );
+    }
+
+    /// Every value of every choice key reads back as itself from its name,
+    /// and the error message lists the names.
+    #[test]
+    fn choice_names_round_trip() {
+        let c = Case::paper();
+        for m in TurbulenceModel::ALL {
+            let k = format!("turbulence.model={}", m.name());
+            assert_eq!(c.with_overrides(&[&k]).unwrap().turbulence.model, *m);
+        }
+        for i in Integrator::ALL {
+            let k = format!("sph.integrator={}", i.name());
+            assert_eq!(c.with_overrides(&[&k]).unwrap().sph.integrator, *i);
+        }
+        for p in PressureGradient::ALL {
+            let k = format!("sph.pressure_gradient={}", p.name());
+            assert_eq!(c.with_overrides(&[&k]).unwrap().sph.pressure_gradient, *p);
+        }
+        assert_eq!(KernelKind::Wendland.name(), "wendland");
+        assert_eq!(
+            choices("sph.pressure_gradient"),
+            "\"paper\", \"difference\", \"hydrostatic-split\""
+        );
+        let e = c.with_overrides(&["sph.wall=x"]).unwrap_err().to_string();
+        assert!(e.contains("\"adami\", \"dbc\""), "{e}");
     }
 
     /// The named levels of the paper case (cases/kazemi2017.toml:
