@@ -1213,9 +1213,7 @@ mod tests {
             "{zp}"
         );
         assert!(m > 1);
-        assert!(g
-            .faces
-            .contains(&(case.bed.level + case.bed.roughness_height)));
+        assert!(g.faces.contains(&case.drag_top()));
         assert_eq!(g.cells(), case.column.cells + 1 - m);
     }
 }

@@ -120,7 +120,7 @@ impl Profile {
     }
 }
 
-/// One row of [`Profile::to_csv`] (docs/usage.md "Output files").
+/// One row of [`Profile::to_csv`] (docs/usage.md §4.1).
 #[derive(Debug, Default, Serialize)]
 struct ProfileRow {
     /// z (m)

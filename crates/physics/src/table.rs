@@ -1,6 +1,6 @@
 //! The output layer of every CSV table roughbed writes (docs/usage.md
-//! "Output files"): one serde row struct per table, written with the `csv`
-//! crate by [`to_csv`], one header convention for all of them.
+//! §4.1): one serde row struct per table, written with the `csv` crate by
+//! [`to_csv`], one header convention for all of them.
 //!
 //! **Header convention**: `name_in_unit`, the unit in SI symbols in
 //! lower case (`pa`, `j`, `kg`; `U` keeps the case of its JSON key), `per`
