@@ -90,7 +90,10 @@ fn rating_points_equal_column_and_files_are_written() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next(),
-        Some("depth,q,U,u_star,froude,f,chezy,manning,u_surface")
+        Some(
+            "depth_in_m,q_in_m2_per_s,U_in_m_per_s,u_star_in_m_per_s,froude,f,\
+             chezy_in_m1_2_per_s,manning_in_s_per_m1_3,u_surface_in_m_per_s"
+        )
     );
     let rows: Vec<Vec<f64>> = lines
         .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
@@ -230,7 +233,9 @@ fn calibrate_recovers_a_known_drag_coefficient() {
     assert!((num(&again["q"]) / num(&truth["q"]) - 1.0).abs() < 1e-8);
     assert_eq!(num(&again["depth"]), 0.07);
     let csv = std::fs::read_to_string(dir.join("calibration.csv")).unwrap();
-    assert!(csv.starts_with("depth,q_measured,q_model,residual,relative\n"));
+    assert!(csv.starts_with(
+        "depth_in_m,q_measured_in_m2_per_s,q_model_in_m2_per_s,residual_in_m2_per_s,relative\n"
+    ));
     assert!(dir.join("calibration.svg").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -403,4 +408,36 @@ fn cases_resolved_prints_a_runnable_case() {
     let b = json(&["column", "gravel-reach", "--json"]);
     assert_eq!(a["q"], b["q"]);
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--resolved` says where every value came from: the case file and line,
+/// `--set`, the grain-size derivation, or the paper-case default.
+#[test]
+fn cases_resolved_names_the_origin_of_every_key() {
+    let o = roughbed(&[
+        "cases",
+        "gravel-reach",
+        "--resolved",
+        "--set",
+        "flow.slope=0.003",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    for want in [
+        "depth = 1.5  # bundled case gravel-reach:",
+        "slope = 0.003  # --set flow.slope=0.003",
+        "viscosity = 0.000001  # default (paper case)",
+        "level = -0.02  # derived from bed.grain_diameter = 0.06 m",
+    ] {
+        assert!(text.contains(want), "`{want}` missing in\n{text}");
+    }
+    // every key line carries its origin
+    for line in text.lines() {
+        let t = line.trim();
+        if t.contains(" = ") && !t.starts_with('#') {
+            assert!(t.contains("  # "), "no origin on `{t}`");
+        }
+    }
+    let o = roughbed(&["cases", "--set", "flow.slope=0.003"]);
+    assert_eq!(o.status.code(), Some(2), "--set without --resolved");
 }

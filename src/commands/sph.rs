@@ -86,9 +86,10 @@ struct Summary<'a> {
     /// m^2/s
     q_1d: Option<f64>,
     stats: &'a sph::RunStats,
-    /// Share of the plane-flux total carried by pressure pairs at mid-depth.
+    /// Share of the plane-flux total carried by pressure pairs over the
+    /// mid-depth band (docs/validation.md §1, verify::measure).
     pressure_share_mid_depth: f64,
-    /// m^2/s
+    /// m^2/s, mean over the same band
     nu_numerical_mid_depth: f64,
     /// Units of the dimensional entries above.
     units: Units,
@@ -96,21 +97,40 @@ struct Summary<'a> {
     turbulence: &'a physics::case::Turbulence,
 }
 
+/// The unit of every dimensional entry of summary.json (the others are
+/// dimensionless: trend, share, counts); `stats` mirrors the `stats` entry.
 #[derive(Serialize)]
 struct Units {
     t_end: &'static str,
     averaging_window: &'static str,
+    min_steadiness_window: &'static str,
     q_mean: &'static str,
     q_1d: &'static str,
     nu_numerical_mid_depth: &'static str,
+    stats: StatsUnits,
+}
+
+#[derive(Serialize)]
+struct StatsUnits {
+    wall_seconds: &'static str,
+    particle_steps_per_second: &'static str,
+    dt: &'static str,
+    t: &'static str,
 }
 
 const UNITS: Units = Units {
     t_end: "s",
     averaging_window: "s",
+    min_steadiness_window: "s",
     q_mean: "m^2/s",
     q_1d: "m^2/s",
     nu_numerical_mid_depth: "m^2/s",
+    stats: StatsUnits {
+        wall_seconds: "s",
+        particle_steps_per_second: "1/s",
+        dt: "s",
+        t: "s",
+    },
 };
 
 /// Steadiness is judged over a window of at least
@@ -257,7 +277,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let opts = sph::RunOptions {
         init_profile,
-        t_end,
+        t_end: Some(t_end),
         checkpoint_dir: Some(ck_dir.clone()),
         resume: args.resume.is_some(),
         stop: Some(stop.clone()),
@@ -286,16 +306,10 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         &out.join("history.csv"),
         sph::history_csv(&res.history).as_bytes(),
     )?;
-    // a window that the run ended inside is listed up to the run's end
-    let mut w = String::from("t0_s,t1_s,bin,z_m,u_m_s\n");
-    for win in &res.windows {
-        let t1 = win.t1.min(t_run);
-        for (k, u) in win.u.iter().enumerate() {
-            let z = res.profile.z.get(k).copied().unwrap_or(f64::NAN);
-            w.push_str(&format!("{},{t1},{k},{z:.6e},{u:.9e}\n", win.t0));
-        }
-    }
-    write_file(&out.join("windows.csv"), w.as_bytes())?;
+    write_file(
+        &out.join("windows.csv"),
+        sph::windows_csv(&res.windows, &res.profile.z, t_run).as_bytes(),
+    )?;
     if out.join("vtk").is_dir() {
         write_pvd(&out.join("vtk"))?;
     }
@@ -325,20 +339,16 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         (true, true) if res.steady => "steady",
         (true, true) => "not steady",
     };
+    // the mid-depth band means of docs/validation.md §1, the same numbers
+    // `roughbed verify` reports (verify::measure)
     let pf = &res.plane_flux;
-    let mid = 0.5 * (case.bed.level + case.bed.roughness_height + case.flow.depth);
-    let k = (0..pf.z.len())
-        .min_by(|&a, &b| {
-            (pf.z[a] - mid)
-                .abs()
-                .partial_cmp(&(pf.z[b] - mid).abs())
-                .unwrap()
-        })
-        .unwrap_or(0);
-    let (share, nu_num) = if pf.z.is_empty() || !averaged {
-        (f64::NAN, f64::NAN)
+    let (share, nu_num) = if averaged {
+        (
+            verify::measure::pressure_share_mid(&case, pf).unwrap_or(f64::NAN),
+            verify::measure::nu_numerical_mid(&case, pf),
+        )
     } else {
-        (pf.pressure[k] / pf.total[k], pf.nu_numerical[k])
+        (f64::NAN, f64::NAN)
     };
     let summary = Summary {
         case: &case.name,

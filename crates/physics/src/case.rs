@@ -24,8 +24,6 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use toml::{Table, Value};
 
-use crate::closures::{Closure, Drag};
-
 /// The paper case (Kazemi et al., Table 2), compiled into the binary.
 pub const PAPER_CASE_TOML: &str = include_str!("../../../cases/kazemi2017.toml");
 
@@ -156,6 +154,42 @@ pub enum Init {
     Column,
 }
 
+/// The spelling of a choice value in a case file: its serde name, the one
+/// definition of it (error messages, reports and the CLI use this).
+pub fn value_name<T: Serialize>(v: &T) -> String {
+    match Value::try_from(v) {
+        Ok(Value::String(s)) => s,
+        other => panic!("a choice value serialises to a string, got {other:?}"),
+    }
+}
+
+/// `ALL` (every value, in the order error messages list them) and `name()`
+/// ([`value_name`]) for a choice enum.
+macro_rules! choice_values {
+    ($t:ident, [$($v:ident),+ $(,)?]) => {
+        impl $t {
+            /// Every value, in the order error messages list them.
+            pub const ALL: &'static [$t] = &[$($t::$v),+];
+            /// The spelling in a case file ([`value_name`]).
+            pub fn name(self) -> String {
+                value_name(&self)
+            }
+        }
+        // does not compile when a variant is missing from the list
+        const _: fn($t) = |v| match v {
+            $($t::$v => ()),+
+        };
+    };
+}
+
+choice_values!(TurbulenceModel, [MixingLength, Sps, Laminar, KEpsilon]);
+choice_values!(KernelKind, [Cubic, Wendland]);
+choice_values!(WallKind, [Adami, Dbc]);
+choice_values!(PressureGradient, [Paper, Difference, HydrostaticSplit]);
+choice_values!(Init, [Rest, Column]);
+choice_values!(KernelCorrection, [Off, Pressure]);
+choice_values!(Integrator, [Symplectic, PredictorCorrector]);
+
 /// `[flow]`: the water column.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Flow {
@@ -182,6 +216,14 @@ pub struct Bed {
     pub drag_coefficient: f64,
     /// R_k (m): drag-zone thickness above z_b.
     pub roughness_height: f64,
+}
+
+impl Bed {
+    /// z_b + R_k (m): top of the drag zone (exclusive), docs/physics.md §1.
+    /// The one definition: [`Case::drag_top`] and [`crate::Drag::top`] are this.
+    pub fn drag_top(&self) -> f64 {
+        self.level + self.roughness_height
+    }
 }
 
 /// `[turbulence]`: the closure and its constants.
@@ -432,6 +474,8 @@ impl Case {
                 origin: syntax_origin(origin, text, &e),
                 message: e.message().to_string(),
             })?;
+        // keys a case file leaves out that are filled in from the file itself
+        let mut from_file: Vec<&str> = Vec::new();
         if let Some(path) = file {
             if user.is_empty() {
                 return Err(CaseError::Empty {
@@ -454,8 +498,10 @@ impl Case {
                 .collect();
             if !user.contains_key("name") && !name.is_empty() {
                 user.insert("name".into(), Value::String(name));
+                from_file.push("name");
             }
             if !user.contains_key("description") {
+                from_file.push("description");
                 user.insert(
                     "description".into(),
                     Value::String(format!(
@@ -470,6 +516,9 @@ impl Case {
         merge(&base, &mut merged, &user, "", &mut origins, &|key| {
             format!("{origin}:{}", lines.line(key))
         })?;
+        for k in from_file {
+            origins.insert(k.into(), format!("from the file name {origin}"));
+        }
         for o in overrides {
             apply_override(&base, &mut merged, o, &mut origins)?;
         }
@@ -500,14 +549,44 @@ impl Case {
         toml::to_string(self).expect("a case always serialises")
     }
 
+    /// The resolved case as TOML ([`Case::to_toml`]) with where each key's
+    /// value came from as a comment at the end of its line: the file and
+    /// line, `--set`, derived from the grain size, or the paper-case
+    /// default. Still a valid case file.
+    pub fn to_toml_with_origins(&self) -> String {
+        let mut out = String::new();
+        let mut section = String::new();
+        let mut in_multiline = false;
+        for line in self.to_toml().lines() {
+            let t = line.trim();
+            out.push_str(line);
+            if in_multiline {
+                // inside a multi-line string: nothing to annotate until it closes
+                in_multiline = !(t.contains("\"\"\"") || t.contains("'''"));
+            } else if t.starts_with('[') && t.ends_with(']') {
+                section = t[1..t.len() - 1].to_string();
+            } else if let Some((k, v)) = t.split_once(" = ") {
+                let v = v.trim();
+                let opens = |q: &str| v.starts_with(q) && !(v.len() >= 6 && v.ends_with(q));
+                if opens("\"\"\"") || opens("'''") {
+                    in_multiline = true;
+                } else {
+                    let key = if section.is_empty() {
+                        k.to_string()
+                    } else {
+                        format!("{section}.{k}")
+                    };
+                    out.push_str(&format!("  # {}", self.origins.of(&key)));
+                }
+            }
+            out.push('\n');
+        }
+        out
+    }
+
     /// A stable 64-bit FNV-1a hash of the resolved case (for checkpoints).
     pub fn hash(&self) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in self.to_toml().bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        h
+        crate::numeric::fnv1a(self.to_toml().as_bytes())
     }
 
     /// H' = H − z_b (m): water-column height above the bed.
@@ -525,19 +604,28 @@ impl Case {
         self.flow.density * self.flow.gravity * self.flow.slope * (self.flow.depth - z)
     }
 
-    /// The turbulence closure of this case.
-    pub fn closure(&self) -> Closure {
-        Closure::from_case(self)
-    }
-
-    /// The bed-drag law of this case.
-    pub fn drag(&self) -> Drag {
-        Drag::from_case(self)
-    }
-
     /// h = smoothing_ratio · d_p (m): SPH smoothing length.
     pub fn smoothing_length(&self) -> f64 {
         self.sph.smoothing_ratio * self.sph.particle_spacing
+    }
+
+    /// 2h (m): radius of the SPH kernel support (both kernels vanish beyond
+    /// it, docs/sph.md §2).
+    pub fn support(&self) -> f64 {
+        2.0 * self.smoothing_length()
+    }
+
+    /// z_b + R_k (m): top of the drag zone (exclusive), [`Bed::drag_top`].
+    pub fn drag_top(&self) -> f64 {
+        self.bed.drag_top()
+    }
+
+    /// H − 2h (m): bottom of the surface band, the layer within one kernel
+    /// support of the free surface where the SPH kernel is truncated. The
+    /// SPH-vs-1-D comparisons (E_u, E_τ, the mid-depth band) use only
+    /// z < H − 2h (docs/validation.md §1).
+    pub fn surface_band(&self) -> f64 {
+        self.flow.depth - self.support()
     }
 
     /// One line naming the SPH scheme (kernel, pressure term, correction,
@@ -632,7 +720,7 @@ impl Case {
                 ),
             ));
         }
-        let support = 2.0 * self.smoothing_length();
+        let support = self.support();
         if sph.length < 2.0 * support {
             return Err(invalid(
                 "sph.length",
@@ -670,7 +758,7 @@ impl Case {
             roughness_height: r.num("bed.roughness_height", Closed(0.0), Closed(1e3), "m")?,
         };
         let height = flow.depth - bed.level;
-        if bed.level + bed.roughness_height >= flow.depth {
+        if bed.drag_top() >= flow.depth {
             return Err(r.invalid(
                 "bed.roughness_height",
                 format!(
@@ -695,7 +783,7 @@ impl Case {
         // of the drag zone only viscosity carries the stress into the zone and
         // the flow above slides on a viscous film (U of 5-100 m/s on the
         // paper and field cases). docs/physics.md §1, docs/usage.md §1.1.
-        let top = bed.level + bed.roughness_height;
+        let top = bed.drag_top();
         let zm = turbulence.zero_reference;
         if turbulence.model == TurbulenceModel::MixingLength
             && (zm >= top && !(bed.roughness_height == 0.0 && zm == bed.level))
@@ -892,17 +980,25 @@ impl Reader<'_> {
     }
 }
 
-fn choices(key: &str) -> &'static str {
+/// The allowed values of a choice key, as error messages list them.
+fn choices(key: &str) -> String {
     match key {
-        "turbulence.model" => "\"mixing-length\", \"sps\", \"laminar\", \"k-epsilon\"",
-        "sph.kernel" => "\"cubic\", \"wendland\"",
-        "sph.wall" => "\"adami\", \"dbc\"",
-        "sph.pressure_gradient" => "\"paper\", \"difference\", \"hydrostatic-split\"",
-        "sph.init" => "\"rest\", \"column\"",
-        "sph.kernel_correction" => "\"off\", \"pressure\"",
-        "sph.integrator" => "\"symplectic\", \"predictor-corrector\"",
-        _ => "the documented values",
+        "turbulence.model" => quoted(TurbulenceModel::ALL),
+        "sph.kernel" => quoted(KernelKind::ALL),
+        "sph.wall" => quoted(WallKind::ALL),
+        "sph.pressure_gradient" => quoted(PressureGradient::ALL),
+        "sph.init" => quoted(Init::ALL),
+        "sph.kernel_correction" => quoted(KernelCorrection::ALL),
+        "sph.integrator" => quoted(Integrator::ALL),
+        _ => "the documented values".into(),
     }
+}
+
+fn quoted<T: Serialize>(all: &[T]) -> String {
+    all.iter()
+        .map(|v| format!("\"{}\"", value_name(v)))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// Merge `user` into `merged`, rejecting keys that `base` does not have and
@@ -1313,6 +1409,46 @@ mod tests {
                 .wall_layers(),
             5
         );
+    }
+
+    /// Every value of every choice key reads back as itself from its name,
+    /// and the error message lists the names.
+    #[test]
+    fn choice_names_round_trip() {
+        let c = Case::paper();
+        for m in TurbulenceModel::ALL {
+            let k = format!("turbulence.model={}", m.name());
+            assert_eq!(c.with_overrides(&[&k]).unwrap().turbulence.model, *m);
+        }
+        for i in Integrator::ALL {
+            let k = format!("sph.integrator={}", i.name());
+            assert_eq!(c.with_overrides(&[&k]).unwrap().sph.integrator, *i);
+        }
+        for p in PressureGradient::ALL {
+            let k = format!("sph.pressure_gradient={}", p.name());
+            assert_eq!(c.with_overrides(&[&k]).unwrap().sph.pressure_gradient, *p);
+        }
+        assert_eq!(KernelKind::Wendland.name(), "wendland");
+        assert_eq!(
+            choices("sph.pressure_gradient"),
+            "\"paper\", \"difference\", \"hydrostatic-split\""
+        );
+        let e = c.with_overrides(&["sph.wall=x"]).unwrap_err().to_string();
+        assert!(e.contains("\"adami\", \"dbc\""), "{e}");
+    }
+
+    /// The named levels of the paper case (cases/kazemi2017.toml:
+    /// z_b = -8 mm, R_k = 12 mm, H = 50 mm; d_p = 2 mm, h = 2 d_p).
+    #[test]
+    fn named_levels_of_the_paper_case() {
+        let c = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.002", "sph.smoothing_ratio=2"])
+            .unwrap();
+        assert_eq!(c.support(), 0.008);
+        assert!((c.drag_top() - 0.004).abs() < 1e-15);
+        assert_eq!(c.drag().top, c.drag_top());
+        assert!((c.surface_band() - 0.042).abs() < 1e-15);
+        assert!(c.surface_band() < c.flow.depth && c.drag_top() < c.surface_band());
     }
 
     /// Only d_s = 24 mm given: the derived geometry is the paper's Table 2

@@ -20,9 +20,6 @@
 
 use crate::case::{Case, TurbulenceModel};
 
-/// Default von Kármán constant.
-pub const KAPPA: f64 = 0.41;
-
 /// A turbulence closure with its constants resolved from a case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Closure {
@@ -51,6 +48,21 @@ pub enum Closure {
     /// it (`Case::check_sph` refuses it for SPH); [`Closure::length`] gives
     /// its local-equilibrium limit, used for start values only.
     KEpsilon(KEpsilon),
+}
+
+// The closure and the drag law of a case are defined here, beside the
+// laws, so that the case schema (case.rs) does not depend on the closures:
+// the dependency runs one way, closures -> case.
+impl Case {
+    /// The turbulence closure of this case.
+    pub fn closure(&self) -> Closure {
+        Closure::from_case(self)
+    }
+
+    /// The bed-drag law of this case.
+    pub fn drag(&self) -> Drag {
+        Drag::from_case(self)
+    }
 }
 
 impl Closure {
@@ -335,7 +347,7 @@ impl Drag {
         Drag {
             coefficient: case.bed.drag_coefficient / (2.0 * case.bed.grain_diameter),
             bottom: case.bed.level,
-            top: case.bed.level + case.bed.roughness_height,
+            top: case.drag_top(),
         }
     }
 

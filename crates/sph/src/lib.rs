@@ -87,8 +87,8 @@ pub struct RunOptions {
     /// Initial velocity table (z (m), u (m/s)), linear interpolation, already
     /// scaled; `None` starts at rest (an error if the case says `init = column`).
     pub init_profile: Option<Vec<(f64, f64)>>,
-    /// End time (s); 0 = `case.sph.t_end`.
-    pub t_end: f64,
+    /// End time (s); `None` = `case.sph.t_end`.
+    pub t_end: Option<f64>,
     /// Directory for `checkpoint.bin` (written every `sph.checkpoint_every`
     /// s, at the end and on interrupt); `None` = no checkpoints.
     pub checkpoint_dir: Option<PathBuf>,
@@ -108,11 +108,16 @@ pub struct RunOptions {
     /// the cores of finished runs to the ones still going. Results do not
     /// depend on the thread count.
     pub thread_budget: Option<Arc<std::sync::atomic::AtomicUsize>>,
-    /// Blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-); 0 = 0.05.
-    pub density_limit: f64,
-    /// Drift-window length (s); 0 = a quarter of the averaging interval.
-    pub window: f64,
+    /// Blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-); `None` =
+    /// [`DEFAULT_DENSITY_LIMIT`].
+    pub density_limit: Option<f64>,
+    /// Drift-window length (s); `None` = a quarter of the averaging
+    /// interval (at least `sph.sample_every`).
+    pub window: Option<f64>,
 }
+
+/// Default blow-up limit on max |ρ − ρ_H(z)|/ρ0 (-): 5 % off hydrostatic.
+pub const DEFAULT_DENSITY_LIMIT: f64 = 0.05;
 
 /// Progress report (called about 5 times per wall second).
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -151,17 +156,92 @@ pub struct HistoryRow {
     pub z_mean: f64,
 }
 
-/// History as CSV with a header naming the units.
+/// One row of [`history_csv`] ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct HistoryCsvRow {
+    /// t (s)
+    #[serde(rename = "t_in_s", serialize_with = "physics::table::e9")]
+    t: f64,
+    /// q (m²/s)
+    #[serde(rename = "q_in_m2_per_s", serialize_with = "physics::table::e9")]
+    q: f64,
+    /// kinetic energy per unit width (J/m²)
+    #[serde(
+        rename = "kinetic_energy_in_j_per_m2",
+        serialize_with = "physics::table::e9"
+    )]
+    kinetic_energy: f64,
+    /// max |u| (m/s)
+    #[serde(rename = "u_max_in_m_per_s", serialize_with = "physics::table::e9")]
+    u_max: f64,
+    /// density spread (-)
+    #[serde(serialize_with = "physics::table::e9")]
+    density_spread: f64,
+    /// time step (s)
+    #[serde(rename = "dt_in_s", serialize_with = "physics::table::e9")]
+    dt: f64,
+    /// mean fluid-particle height (m)
+    #[serde(rename = "z_mean_in_m", serialize_with = "physics::table::e9")]
+    z_mean: f64,
+}
+
+/// History as CSV with a header naming the units: `t_in_s,q_in_m2_per_s,
+/// kinetic_energy_in_j_per_m2,u_max_in_m_per_s,density_spread,dt_in_s,
+/// z_mean_in_m` ([`physics::table`]).
 pub fn history_csv(h: &[HistoryRow]) -> String {
-    let mut s =
-        String::from("t_s,q_m2_s,kinetic_energy_j_m2,u_max_m_s,density_spread,dt_s,z_mean_m\n");
-    for r in h {
-        s.push_str(&format!(
-            "{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e}\n",
-            r.t, r.q, r.kinetic_energy, r.u_max, r.density_spread, r.dt, r.z_mean
-        ));
+    let rows: Vec<HistoryCsvRow> = h
+        .iter()
+        .map(|r| HistoryCsvRow {
+            t: r.t,
+            q: r.q,
+            kinetic_energy: r.kinetic_energy,
+            u_max: r.u_max,
+            density_spread: r.density_spread,
+            dt: r.dt,
+            z_mean: r.z_mean,
+        })
+        .collect();
+    physics::table::to_csv(&rows)
+}
+
+/// One row of [`windows_csv`] ([`physics::table`]).
+#[derive(Debug, Default, Serialize)]
+struct WindowCsvRow {
+    /// window start (s)
+    #[serde(rename = "t0_in_s", serialize_with = "physics::table::shortest")]
+    t0: f64,
+    /// window end (s)
+    #[serde(rename = "t1_in_s", serialize_with = "physics::table::shortest")]
+    t1: f64,
+    /// bin index (-)
+    bin: usize,
+    /// bin centre (m)
+    #[serde(rename = "z_in_m", serialize_with = "physics::table::e6")]
+    z: f64,
+    /// ⟨u⟩ in the window (m/s)
+    #[serde(rename = "u_in_m_per_s", serialize_with = "physics::table::e9")]
+    u: f64,
+}
+
+/// The drift windows as CSV, one row per window and bin:
+/// `t0_in_s,t1_in_s,bin,z_in_m,u_in_m_per_s` ([`physics::table`]). `z` are
+/// the bin centres; a window that the run ended inside is listed up to the
+/// run's end `t_run`, never past it.
+pub fn windows_csv(windows: &[WindowProfile], z: &[f64], t_run: f64) -> String {
+    let mut rows = Vec::new();
+    for win in windows {
+        let t1 = win.t1.min(t_run);
+        for (k, &u) in win.u.iter().enumerate() {
+            rows.push(WindowCsvRow {
+                t0: win.t0,
+                t1,
+                bin: k,
+                z: z.get(k).copied().unwrap_or(f64::NAN),
+                u,
+            });
+        }
     }
-    s
+    physics::table::to_csv(&rows)
 }
 
 /// Run statistics.
@@ -218,15 +298,10 @@ pub fn trend(history: &[HistoryRow], t0: f64) -> (f64, f64) {
     if r.len() < 3 {
         return (f64::NAN, f64::NAN);
     }
-    let n = r.len() as f64;
-    let tm = r.iter().map(|h| h.t).sum::<f64>() / n;
-    let qm = r.iter().map(|h| h.q).sum::<f64>() / n;
-    let (mut sxy, mut sxx) = (0.0, 0.0);
-    for h in &r {
-        sxy += (h.t - tm) * (h.q - qm);
-        sxx += (h.t - tm) * (h.t - tm);
-    }
-    let slope = sxy / sxx;
+    let t: Vec<f64> = r.iter().map(|h| h.t).collect();
+    let q: Vec<f64> = r.iter().map(|h| h.q).collect();
+    let qm = q.iter().sum::<f64>() / q.len() as f64;
+    let slope = physics::numeric::fit_line(&t, &q).map_or(f64::NAN, |(s, _)| s);
     let span = r[r.len() - 1].t - r[0].t;
     (slope * span / qm, qm)
 }
@@ -272,11 +347,13 @@ pub fn run(
         )),
         None => None,
     };
-    let t_end = if opts.t_end > 0.0 {
-        opts.t_end
-    } else {
-        case.sph.t_end
+    let positive = |name: &str, v: Option<f64>| match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => Err(SphError::Options(format!(
+            "RunOptions::{name} = {x}: must be a positive number of seconds or None"
+        ))),
+        _ => Ok(v),
     };
+    let t_end = positive("t_end", opts.t_end)?.unwrap_or(case.sph.t_end);
     case.check_sph()
         .map_err(|e| SphError::Options(format!("case not runnable by SPH: {e}")))?;
     if opts.resume && opts.checkpoint_dir.is_none() {
@@ -286,15 +363,15 @@ pub fn run(
     }
     let s = &case.sph;
     let avg_from = s.average_from;
-    let window = if opts.window > 0.0 {
-        opts.window
-    } else {
-        ((s.t_end - avg_from) / 4.0).max(s.sample_every)
-    };
-    let density_limit = if opts.density_limit > 0.0 {
-        opts.density_limit
-    } else {
-        0.05
+    let window = positive("window", opts.window)?
+        .unwrap_or_else(|| ((s.t_end - avg_from) / 4.0).max(s.sample_every));
+    let density_limit = match opts.density_limit {
+        Some(d) if !(d.is_finite() && d > 0.0) => {
+            return Err(SphError::Options(format!(
+                "RunOptions::density_limit = {d}: must be a positive fraction or None"
+            )))
+        }
+        d => d.unwrap_or(DEFAULT_DENSITY_LIMIT),
     };
     let mut lp = if opts.resume {
         let dir = opts.checkpoint_dir.as_ref().unwrap();
@@ -589,5 +666,47 @@ mod trend_tests {
         assert_eq!(flat, 0.0);
         // too few samples in the window: not a number, so never "steady"
         assert!(trend(&rows(&t, |_| 0.02), 99.5).0.is_nan());
+    }
+}
+
+#[cfg(test)]
+mod options_tests {
+    use super::*;
+
+    /// A non-positive or non-finite option is refused with its name, not
+    /// taken as "use the default" (`None` is the default).
+    #[test]
+    fn non_positive_options_are_refused() {
+        let case = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.005"])
+            .unwrap();
+        for (opts, name) in [
+            (
+                RunOptions {
+                    t_end: Some(0.0),
+                    ..Default::default()
+                },
+                "t_end",
+            ),
+            (
+                RunOptions {
+                    window: Some(-1.0),
+                    ..Default::default()
+                },
+                "window",
+            ),
+            (
+                RunOptions {
+                    density_limit: Some(f64::NAN),
+                    ..Default::default()
+                },
+                "density_limit",
+            ),
+        ] {
+            match run(&case, &opts, &mut |_| {}) {
+                Err(SphError::Options(m)) => assert!(m.contains(name), "{m}"),
+                other => panic!("{name}: expected an options error, got {other:?}"),
+            }
+        }
     }
 }

@@ -1,11 +1,11 @@
-//! Sanity run: `cargo run --release -p roughbed-sph --example sanity -- [--set k=v ...] [--t-end T]`.
+//! Sanity run: `cargo run --release -p roughbed-verify --example sanity -- [--set k=v ...] [--t-end T]`.
 //! Starts from init_scale × the 1-D profile and prints q(t) against the 1-D q.
 use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut sets = Vec::new();
-    let mut t_end = 0.0;
+    let mut t_end = None;
     let mut threads = None;
     let mut i = 0;
     while i < args.len() {
@@ -15,7 +15,7 @@ fn main() {
                 i += 1;
             }
             "--t-end" => {
-                t_end = args[i + 1].parse().unwrap();
+                t_end = Some(args[i + 1].parse().unwrap());
                 i += 1;
             }
             "--threads" => {
@@ -77,10 +77,7 @@ fn main() {
             let mut num = 0.0;
             let mut den = 0.0;
             for (k, z) in o.profile.z.iter().enumerate() {
-                if *z > 0.0
-                    && *z < case.flow.depth - 2.0 * case.smoothing_length()
-                    && o.profile.u[k].is_finite()
-                {
+                if *z > 0.0 && *z < case.surface_band() && o.profile.u[k].is_finite() {
                     let u1 = steady.velocity_at(*z);
                     num += (o.profile.u[k] - u1).powi(2);
                     den += u1 * u1;

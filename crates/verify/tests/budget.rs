@@ -55,8 +55,7 @@ fn mixing_length() -> &'static (Case, sph::RunOutput) {
 fn plane_flux_total_matches_linear_law() {
     let (c, out) = mixing_length();
     let pf = &out.plane_flux;
-    let top_drag = c.bed.level + c.bed.roughness_height;
-    let h = c.smoothing_length();
+    let top_drag = c.drag_top();
     // unsteady term ρ0 d/dt ∫_z^H ⟨u⟩ dz from the drift windows
     let dp = c.sph.particle_spacing;
     let windows: Vec<&sph::WindowProfile> = out
@@ -80,16 +79,14 @@ fn plane_flux_total_matches_linear_law() {
                     .sum::<f64>()
             })
             .collect();
-        let n = m.len() as f64;
-        let (ta, ma) = (tm.iter().sum::<f64>() / n, m.iter().sum::<f64>() / n);
-        let sxy: f64 = tm.iter().zip(&m).map(|(t, v)| (t - ta) * (v - ma)).sum();
-        let sxx: f64 = tm.iter().map(|t| (t - ta) * (t - ta)).sum();
-        sxy / sxx
+        physics::numeric::fit_line(&tm, &m)
+            .expect("windows at distinct times")
+            .0
     };
     let (mut num, mut den) = (0.0, 0.0);
     for k in 0..pf.z.len() {
         let z = pf.z[k];
-        if z < top_drag || z > c.flow.depth - 2.0 * h {
+        if z < top_drag || z > c.surface_band() {
             continue;
         }
         let unsteady = c.flow.density * rate_above(k);
