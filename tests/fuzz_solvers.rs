@@ -472,9 +472,42 @@ fn check_sph_output(case: &Case, out: &sph::RunOutput, dir: &std::path::Path) {
     let snap = sph::checkpoint::read(dir, case).expect("own checkpoint refused");
     assert_eq!(snap.step, s.total_steps);
     for e in std::fs::read_dir(dir.join("vtk")).unwrap() {
-        let text = std::fs::read_to_string(e.unwrap().path()).unwrap();
-        assert!(!text.to_lowercase().contains("nan"), "NaN in a VTK file");
+        let path = e.unwrap().path();
+        if path.extension().is_some_and(|x| x == "vtp") {
+            let text = std::fs::read_to_string(&path).unwrap();
+            assert!(
+                vtp_floats(&text).all(f64::is_finite),
+                "NaN in {}",
+                path.display()
+            );
+        }
     }
+}
+
+/// Every floating-point value of the binary (base64) data arrays of a .vtp
+/// snapshot (docs/usage.md §2.4).
+fn vtp_floats(doc: &str) -> impl Iterator<Item = f64> + '_ {
+    use base64::Engine;
+    doc.split("<DataArray ").skip(1).flat_map(|part| {
+        let (attrs, rest) = part.split_once('>').unwrap();
+        let data = rest.split_once("</DataArray>").unwrap().0;
+        let raw = base64::engine::general_purpose::STANDARD
+            .decode(data)
+            .expect("base64 data array");
+        let body = raw[8..].to_vec();
+        let v: Vec<f64> = if attrs.contains("type=\"Float64\"") {
+            body.chunks(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect()
+        } else if attrs.contains("type=\"Float32\"") {
+            body.chunks(4)
+                .map(|c| f64::from(f32::from_le_bytes(c.try_into().unwrap())))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        v
+    })
 }
 
 #[test]
