@@ -210,6 +210,9 @@ pub struct Fields {
     pub acc: Vec<[f64; 2]>,
     /// Pass B's per-stripe sums (kept to reuse their memory).
     pub windows: Vec<Window>,
+    /// Height of the lowest fluid particle (m; +∞ if there is none), set by
+    /// [`prepare`]: the wall pass and pass B skip what lies below its reach.
+    pub lowest_fluid: f64,
     /// Pass W's sums per wall particle (kept to reuse their memory).
     pub wall_sums: Vec<(f64, f64, f64, f64)>,
 }
@@ -396,6 +399,12 @@ pub fn prepare(pt: &Particles, f: &mut Fields) {
             .map(|k| f64::from(u8::from(*k == Kind::Fluid))),
     );
     f.fluid.extend(std::iter::repeat_n(0.0, LANES));
+    f.lowest_fluid =
+        pt.z.iter()
+            .zip(&pt.kind)
+            .filter(|(_, k)| **k == Kind::Fluid)
+            .map(|(z, _)| *z)
+            .fold(f64::INFINITY, f64::min);
     // the Bonet–Lok matrices start as the identity (pass A sets them)
     for (c, v) in f.l.iter_mut().enumerate() {
         padded(v, pt.len(), [1.0, 0.0, 1.0][c]);
@@ -504,7 +513,7 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
     }
     if prm.wall == WallKind::Adami {
         // rows below the lowest fluid particle's hold no fluid: skipped
-        let fluid_row = grid.row(lowest_fluid(pt));
+        let fluid_row = grid.row(f.lowest_fluid);
         let mut wall = std::mem::take(&mut f.wall_sums);
         wall.resize(n, (0.0, 0.0, 0.0, 0.0));
         let fr = &*f;
@@ -541,15 +550,6 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
         f.vol[a] = pt.mass[a] * inv_rho;
         f.pr[a] = pk * inv_rho * inv_rho;
     }
-}
-
-/// Height of the lowest fluid particle (m; +∞ if there is none).
-fn lowest_fluid(pt: &Particles) -> f64 {
-    pt.z.iter()
-        .zip(&pt.kind)
-        .filter(|(_, k)| **k == Kind::Fluid)
-        .map(|(z, _)| *z)
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Σ_f W, Σ_f (P_f + ρ_f g (z_f − z_w)) W, Σ_f u_f W, Σ_f w_f W over the
@@ -995,7 +995,7 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
     fr.check(grid, n);
     // wall particles whose forward half lies below every fluid particle
     // have no pair to give
-    let reach = lowest_fluid(pt) - grid.support();
+    let reach = f.lowest_fluid - grid.support();
     windows.par_iter_mut().enumerate().for_each(|(st, w)| {
         let lo = st * sl;
         let hi = (lo + sl).min(n);
@@ -1007,15 +1007,15 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
         }
         if prm.pg == PressureGradient::Difference {
             dispatch!(
-                momentum_diff,
-                momentum_diff_entry,
-                (k, prm, grid, fr, lo, hi, reach, w)
+                momentum,
+                momentum_entry,
+                (k, prm, Form::<true>, grid, fr, lo, hi, reach, w)
             );
         } else {
             dispatch!(
-                momentum_sum,
-                momentum_sum_entry,
-                (k, prm, grid, fr, lo, hi, reach, w)
+                momentum,
+                momentum_entry,
+                (k, prm, Form::<false>, grid, fr, lo, hi, reach, w)
             );
         }
     });
@@ -1046,16 +1046,21 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
     f.acc = out;
 }
 
+/// The pressure term of pass B: `Form::<true>` the difference form, else
+/// the symmetric one; a type, so that the block loop is compiled once per
+/// form (as [`Terms`] for pass A).
+#[derive(Debug, Clone, Copy)]
+pub struct Form<const DIFF: bool>;
+
 /// The pairs of the forward halves of particles lo..hi into `w` (pass B);
-/// wall particles below `reach` are skipped. `diff`: the difference form of
-/// the pressure term (else the symmetric one).
+/// wall particles below `reach` are skipped.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn momentum<S: Lanes, K: Kernel>(
+fn momentum<S: Lanes, K: Kernel, const DIFF: bool>(
     s: S,
     k: K,
     prm: &Params,
-    diff: bool,
+    _form: Form<DIFF>,
     grid: &Grid,
     f: &Fields,
     lo: usize,
@@ -1063,6 +1068,7 @@ fn momentum<S: Lanes, K: Kernel>(
     reach: f64,
     w: &mut Window,
 ) {
+    let diff = DIFF;
     // sign of the pressure term b gets, relative to the other terms
     let back = s.splat(if diff { 1.0 } else { -1.0 });
     for a in lo..hi {
@@ -1093,42 +1099,7 @@ fn momentum<S: Lanes, K: Kernel>(
     }
 }
 
-/// [`momentum`] with the symmetric pressure term.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn momentum_sum<S: Lanes, K: Kernel>(
-    s: S,
-    k: K,
-    prm: &Params,
-    grid: &Grid,
-    f: &Fields,
-    lo: usize,
-    hi: usize,
-    reach: f64,
-    w: &mut Window,
-) {
-    momentum(s, k, prm, false, grid, f, lo, hi, reach, w)
-}
-
-/// [`momentum`] with the difference form of the pressure term.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn momentum_diff<S: Lanes, K: Kernel>(
-    s: S,
-    k: K,
-    prm: &Params,
-    grid: &Grid,
-    f: &Fields,
-    lo: usize,
-    hi: usize,
-    reach: f64,
-    w: &mut Window,
-) {
-    momentum(s, k, prm, true, grid, f, lo, hi, reach, w)
-}
-
-entries!(momentum_sum_entry, momentum_sum, (k: K, prm: &Params, grid: &Grid, f: &Fields, lo: usize, hi: usize, reach: f64, w: &mut Window) -> ());
-entries!(momentum_diff_entry, momentum_diff, (k: K, prm: &Params, grid: &Grid, f: &Fields, lo: usize, hi: usize, reach: f64, w: &mut Window) -> ());
+entries!(momentum_entry, momentum, [K: Kernel, const DIFF: bool], (k: K, prm: &Params, form: Form<DIFF>, grid: &Grid, f: &Fields, lo: usize, hi: usize, reach: f64, w: &mut Window) -> ());
 
 /// Call `g(b, dx, dz, r2, F_ab)` for every neighbour b of particle a (the
 /// plane-flux diagnostic), in the gather order.

@@ -5,12 +5,13 @@
 //! stencil: cells are support/2 wide and rows are stored column after
 //! column, so the ±2 columns of one row are one index range (two at the
 //! periodic seam). The force passes loop over these ranges directly
-//! ([`Grid::segments`]): no neighbour lists are stored, and the loops read
+//! ([`Grid::stencil`]): no neighbour lists are stored, and the loops read
 //! contiguous memory the compiler vectorises (docs/performance.md).
 
 /// The column runs (first, last, x shift) of one column's stencil.
 type Runs = [(usize, usize, f64); 2 * REACH + 1];
 
+#[cfg(test)]
 /// Most segments of one stencil: 2·REACH + 1 rows of at most 2·REACH + 1
 /// runs (columns one by one on very short domains).
 pub const SEGMENTS: usize = (2 * REACH + 1) * (2 * REACH + 1);
@@ -101,7 +102,8 @@ impl Stencil<'_> {
         Segment { start, end, shift }
     }
 
-    /// The non-empty segments in order, with their number.
+    /// The non-empty segments in order, with their number (tests).
+    #[cfg(test)]
     fn collect(self) -> ([Segment; SEGMENTS], usize) {
         let mut out = [Segment {
             start: 0,
@@ -267,7 +269,7 @@ impl Grid {
     }
 
     /// Is the sorted order the identity (the particle arrays are in cell
-    /// order, as [`Grid::segments`] needs)?
+    /// order, as [`Grid::stencil`] needs)?
     pub fn is_identity(&self) -> bool {
         self.identity
     }
@@ -332,12 +334,16 @@ impl Grid {
 
     /// The contiguous candidate ranges of the stencil of a particle at
     /// (xa, za), in a fixed order (rows bottom to top, runs left to right),
-    /// empty ones left out. Returns the segments and their number.
+    /// empty ones left out. Returns the segments and their number (tests:
+    /// the passes walk [`Grid::stencil`] in place).
+    #[cfg(test)]
     pub fn segments(&self, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
         self.stencil(xa, za, None).collect()
     }
 
-    /// The forward half of particle a's stencil (see [`Grid::stencil`]).
+    /// The forward half of particle a's stencil (see [`Grid::stencil`];
+    /// tests).
+    #[cfg(test)]
     pub fn forward_segments(&self, a: usize, xa: f64, za: f64) -> ([Segment; SEGMENTS], usize) {
         self.stencil(xa, za, Some(a)).collect()
     }

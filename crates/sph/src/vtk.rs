@@ -61,9 +61,7 @@ pub fn polydata(p: &Particles, f: &Fields, t: f64) -> String {
     s.push_str(
         "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PolyData>\n    <FieldData>\n",
     );
-    s.push_str(
-        &array("TimeValue", "Float64", 1, &t.to_le_bytes()).replacen("        ", "      ", 1),
-    );
+    s.push_str(&array("TimeValue", "Float64", 1, &t.to_le_bytes()));
     s.push_str("    </FieldData>\n");
     s.push_str(&format!(
         "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n"
