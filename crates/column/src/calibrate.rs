@@ -228,6 +228,11 @@ fn fit_points(data: &[Gauging], q_model: &[f64]) -> (Vec<FitPoint>, f64) {
     (points, (sum / data.len().max(1) as f64).sqrt())
 }
 
+/// Largest relative misfit |q_model/q − 1| a one-gauging calibration
+/// accepts as a root: Brent's bracket of 10⁻¹² of the range gives misfits
+/// far below it where q_model is continuous.
+const ROOT_MISFIT: f64 = 1e-6;
+
 /// The value of `key` at which the case, at free-surface level `depth` (m)
 /// and its own slope, carries the discharge `q` (m²/s).
 ///
@@ -294,6 +299,22 @@ pub fn calibrate_point(
         200,
     )?;
     let q_model = solve_steady(&key.with(&c, x))?.summary.q;
+    // a sign change of ln(q_model/q) across a jump of q_model (not a root):
+    // Brent closes in on the jump, where the model cannot give q
+    if (q_model / q - 1.0).abs() > ROOT_MISFIT {
+        return Err(ColumnError::NoRoot {
+            what: key.what(),
+            bracket: (lo, hi),
+            detail: format!(
+                "at depth {depth} m the model discharge jumps at {} = {x:.6e} {} (it gives \
+                 q = {q_model:.6e} m^2/s there, against the gauged {q:.6e} m^2/s), so no \
+                 value of {} reproduces the gauging",
+                key.name(),
+                key.unit(),
+                key.name()
+            ),
+        });
+    }
     let (points, rms_relative) = fit_points(&[g], &[q_model]);
     Ok(Calibration {
         key: key.name(),

@@ -218,6 +218,28 @@ fn gauged_fit_at_the_range_end_is_refused() {
     assert!(m.contains("lower end of the range"), "{m}");
 }
 
+/// A gauging whose sign change of ln(q_model/q) lies across a jump of the
+/// model discharge (found by the fuzz test below): refused with the jump
+/// named, not returned as a calibration that misses the gauging by 0.4 %.
+#[test]
+fn a_jump_in_the_model_discharge_is_not_a_root() {
+    match calibrate_point(
+        &gravel(),
+        Key::ALL[0],
+        10f64.powf(1.7014869130053876),
+        0.6165575469952783,
+    ) {
+        Ok(c) => assert!(c.points[0].relative.abs() < 1e-6, "{:?}", c.points),
+        Err(e) => {
+            let m = e.to_string();
+            assert!(
+                matches!(e, ColumnError::NoRoot { .. }) && m.contains("jumps"),
+                "{m}"
+            );
+        }
+    }
+}
+
 mod fuzz {
     use super::*;
     use proptest::prelude::*;
