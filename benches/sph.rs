@@ -1,6 +1,6 @@
-//! One SPH step of the paper case's scheme (`sph::Solver::step`: cell sort
-//! and permute, wall pass, pass A, density update, wall pass, pass B,
-//! symplectic update, next time step) at d_p = 2 mm (L = 0.2 m, ≈ 2900 fluid
+//! One SPH step of the paper case's scheme (`sph::Solver::step` with the
+//! one-evaluation `mean-drift` integrator: cell sort and permute, wall
+//! pass, pass A, density update, wall pass, pass B, update, next time step) at d_p = 2 mm (L = 0.2 m, ≈ 2900 fluid
 //! and 400 wall particles) and on a 4× longer domain, laminar vs mixing length,
 //! 1 vs 2 threads, for the default kernel (Wendland h = 2 d_p with the
 //! kernel-gradient correction) and the paper's cubic h = 1.3 d_p; plus the
@@ -53,7 +53,7 @@ fn bench(c: &mut Criterion) {
         for length in [0.2, 0.8] {
             for model in ["laminar", "mixing-length"] {
                 for threads in [1, 2] {
-                    cases.push((kernel, ratio, length, model, "symplectic", threads));
+                    cases.push((kernel, ratio, length, model, "mean-drift", threads));
                 }
             }
         }

@@ -14,8 +14,8 @@ use super::{out_dir, CaseArgs, InputError, ToleranceFailed, Verbosity};
   roughbed converge --schemes default,paper,wendland-only=sph.shifting=0
 
 A scheme is `default`, `paper` (the paper's plain form, default c0 and integrator),
-`paper-c16` (the plain form with the paper's c0 = 16 m/s and the predictor-corrector),
-`default-c16` (the default scheme with c0 = 16 m/s and the predictor-corrector), or
+`paper-c16` (the plain form with the paper's c0 = 16 m/s, the predictor-corrector and CFL 0.2),
+`default-c16` (the default scheme with the predictor-corrector and CFL 0.2), or
 NAME=KEY=VALUE[;KEY=VALUE...] (case overrides); see docs/validation.md.
 Exit status 4 when the errors of the default scheme do not decrease under refinement
 (other schemes are reported, not gated).")]

@@ -142,6 +142,10 @@ pub enum Integrator {
     /// Symplectic Euler, density first: ρ, then u with the new pressure,
     /// then x with the new velocity (one force evaluation per step).
     Symplectic,
+    /// As `Symplectic`, but the positions move with the mean of the old and
+    /// the new velocity, x^{n+1} = x^n + dt ½(u^n + u^{n+1}) (one force
+    /// evaluation per step; docs/sph.md §4).
+    MeanDrift,
 }
 
 /// Initial state of an SPH run (`sph.init`).
@@ -188,7 +192,7 @@ choice_values!(WallKind, [Adami, Dbc]);
 choice_values!(PressureGradient, [Paper, Difference, HydrostaticSplit]);
 choice_values!(Init, [Rest, Column]);
 choice_values!(KernelCorrection, [Off, Pressure]);
-choice_values!(Integrator, [Symplectic, PredictorCorrector]);
+choice_values!(Integrator, [Symplectic, MeanDrift, PredictorCorrector]);
 
 /// `[flow]`: the water column.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -654,6 +658,7 @@ impl Case {
         };
         let integrator = match s.integrator {
             Integrator::Symplectic => "symplectic",
+            Integrator::MeanDrift => "one-evaluation step with mean-velocity drift",
             Integrator::PredictorCorrector => "predictor–corrector",
         };
         format!(

@@ -529,7 +529,7 @@ mod tests {
             .unwrap();
         let m = decode(&other, &v2, "ck").unwrap_err().to_string();
         assert!(
-            m.contains("sph.cfl = 0.2 in the checkpoint, 0.15 now"),
+            m.contains("sph.cfl = 0.3 in the checkpoint, 0.15 now"),
             "{m}"
         );
         assert!(

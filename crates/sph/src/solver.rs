@@ -1,4 +1,5 @@
-//! The solver state and one Monaghan predictor–corrector step.
+//! The solver state and one time step: the one-evaluation step (default:
+//! `mean-drift`; or `symplectic`) or Monaghan's predictor–corrector.
 //!
 //! ```text
 //! step n → n+1 (docs/sph.md):
@@ -8,19 +9,24 @@
 //!   φ^{n+1} = 2 φ^{n+½} − φ^n
 //!   shifting (optional), walls fixed
 //! ```
-//! or, with `sph.integrator = "symplectic"` (the default; docs/sph.md §4),
-//! one force evaluation per step, density first:
+//! (`sph.integrator = "predictor-corrector"`), or, with `"mean-drift"` (the
+//! default) and `"symplectic"`, one force evaluation per step, density
+//! first (docs/sph.md §4):
 //!
 //! ```text
 //!   cell sort + permute;  pass W, pass A on φ^n  → Dρ^n, ∇u^n, τ^n
 //!   ρ^{n+1} = ρ^n + dt Dρ^n
 //!   pass W, pass B with P(ρ^{n+1})               → a^n
-//!   u^{n+1} = u^n + dt a^n,   x^{n+1} = x^n + dt u^{n+1}
+//!   x^{n+1} = x^n + dt (u^n + θ dt a^n)         θ = ½ mean-drift, 1 symplectic
+//!   u^{n+1} = u^n + dt a^n
 //!   dt_{n+1} = limits(u^{n+1}, a^n, ∇u^n)        (kept in `dt`, checkpointed)
 //! ```
-//! Each half of the acoustic pair (ρ, u) and of (x, u) is a symplectic
-//! Euler step, so acoustic modes neither grow nor decay by the integrator
-//! (stable for ω dt < 2), where forward Euler would amplify them.
+//! The acoustic pair (ρ, u) takes a symplectic Euler step, so acoustic
+//! modes neither grow nor decay by the integrator (stable for ω dt < 2),
+//! where forward Euler would amplify them. With θ = ½ the positions move
+//! with the mean of the old and new velocity (exact for a constant
+//! acceleration); with θ = 1, the symplectic drift, the water column swells
+//! steadily over long runs (docs/validation.md §6b).
 //!
 //! Samples (averages, plane flux, history) are taken on φ^n right after the
 //! first evaluation of a step (after pass A for the symplectic step), so
@@ -222,7 +228,7 @@ impl Solver {
     pub fn step(&mut self, sample: &mut dyn FnMut(&Solver)) {
         match self.integrator {
             Integrator::PredictorCorrector => self.step_pc(sample),
-            Integrator::Symplectic => self.step_symplectic(sample),
+            Integrator::Symplectic | Integrator::MeanDrift => self.step_symplectic(sample),
         }
     }
 
@@ -279,15 +285,21 @@ impl Solver {
         self.timings.wall += (t5 - t4).as_secs_f64();
         self.timings.pass_b += (t6 - t5).as_secs_f64();
         let l = self.prm.length;
+        // weight of the new velocity in the drift: 1 (symplectic), ½ (mean)
+        let theta = match self.integrator {
+            Integrator::MeanDrift => 0.5,
+            _ => 1.0,
+        };
         {
             let p = &mut self.parts;
             let acc = &self.fields.acc;
             for (a, ac) in acc.iter().enumerate().take(p.len()) {
                 if p.kind[a] == Kind::Fluid {
+                    // x^{n+1} = x^n + dt (u^n + θ dt a^n)
+                    p.x[a] = (p.x[a] + dt * (p.u[a] + theta * dt * ac[0])).rem_euclid(l);
+                    p.z[a] += dt * (p.w[a] + theta * dt * ac[1]);
                     p.u[a] += dt * ac[0];
                     p.w[a] += dt * ac[1];
-                    p.x[a] = (p.x[a] + dt * p.u[a]).rem_euclid(l);
-                    p.z[a] += dt * p.w[a];
                 }
             }
         }

@@ -1,4 +1,5 @@
-//! Results are bit-identical for 1 and 2 threads.
+//! Results are bit-identical for 1 and 2 threads, for every closure the
+//! SPH model runs and every integrator.
 
 use std::sync::Arc;
 
@@ -20,11 +21,15 @@ fn state(threads: usize, case: &Case) -> sph::particles::Particles {
 
 #[test]
 fn one_and_two_threads_bitwise_equal() {
-    for model in ["mixing-length", "sps"] {
+    for (model, integrator) in ["mixing-length", "sps"]
+        .into_iter()
+        .flat_map(|m| physics::Integrator::ALL.iter().map(move |i| (m, i.name())))
+    {
         let case = Case::paper()
             .with_overrides(&[
                 "sph.particle_spacing=0.004",
                 &format!("turbulence.model={model}"),
+                &format!("sph.integrator={integrator}"),
                 "sph.shifting=2",
                 "sph.init=rest",
             ])
@@ -33,7 +38,7 @@ fn one_and_two_threads_bitwise_equal() {
         let b = state(2, &case);
         assert_eq!(a.x.len(), b.x.len());
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&a.x), bits(&b.x), "{model}: x differs");
+        assert_eq!(bits(&a.x), bits(&b.x), "{model}, {integrator}: x differs");
         assert_eq!(bits(&a.z), bits(&b.z));
         assert_eq!(bits(&a.u), bits(&b.u));
         assert_eq!(bits(&a.w), bits(&b.w));

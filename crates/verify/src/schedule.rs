@@ -23,9 +23,9 @@ pub const PAPER_SCHEME: &[&str] = &[
 ];
 
 /// Overrides that select the paper's numerics in full: its plain SPH
-/// formulation ([`PAPER_SCHEME`]) with its speed of sound c0 = 16 m/s and
-/// Monaghan's predictor–corrector, the scheme roughbed ran before the
-/// weakly compressible criterion set c0 (docs/validation.md §6).
+/// formulation ([`PAPER_SCHEME`]) with its speed of sound c0 = 16 m/s,
+/// Monaghan's predictor–corrector and the Courant number 0.2
+/// (docs/validation.md §6).
 pub const PAPER_C16_SCHEME: &[&str] = &[
     "sph.kernel=cubic",
     "sph.smoothing_ratio=1.3",
@@ -34,6 +34,7 @@ pub const PAPER_C16_SCHEME: &[&str] = &[
     "sph.kernel_correction=off",
     "sph.sound_speed=16",
     "sph.integrator=predictor-corrector",
+    "sph.cfl=0.2",
 ];
 
 /// Particle spacing of `--quick` runs (m).
@@ -103,14 +104,16 @@ impl Scheme {
             overrides: PAPER_C16_SCHEME.iter().map(|s| s.to_string()).collect(),
         }
     }
-    /// The default scheme with the paper's c0 = 16 m/s and the
-    /// predictor–corrector (the default scheme before docs/validation.md §6).
+    /// The default scheme with the paper's c0 = 16 m/s, the
+    /// predictor–corrector and the Courant number 0.2 (the default
+    /// numerics before docs/validation.md §6c).
     pub fn default_c16() -> Scheme {
         Scheme {
             label: "default-c16".into(),
             overrides: vec![
                 "sph.sound_speed=16".into(),
                 "sph.integrator=predictor-corrector".into(),
+                "sph.cfl=0.2".into(),
             ],
         }
     }
