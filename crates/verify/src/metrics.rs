@@ -4,6 +4,8 @@
 //! * [`relative_l2`] — ‖a − b‖₂ / ‖b‖₂ of two equal-length slices;
 //! * [`e_u`], [`e_tau`] — the harness metrics E_u and E_τ over binned SPH
 //!   profiles, built on the general [`binned_relative_l2`];
+//! * [`column_deviation`] — E_u over the whole column 0 < z < H, the largest
+//!   pointwise deviation and the top bin's, built on [`relative_deviation`];
 //! * [`observed_order`], [`decreasing`] — convergence under refinement;
 //! * [`share`] — share of one stress component (e.g. the numerical
 //!   pressure-pair flux) in the total;
@@ -11,6 +13,7 @@
 //!
 //! ```text
 //! E_u = ‖u_sph − u_1d‖₂ / ‖u_1d‖₂   over bins with 0 < z < H − 2h              (4.1)
+//! E_u,column: the same over bins with 0 < z < H; max_dev = max |u_sph − u_1d| / u_1d
 //! E_τ = ‖τ_sph − τ_lin‖₂ / ‖τ_lin‖₂ over bins with z_b + R_k < z < H − 2h      (4.2)
 //! p   = d ln E / d ln d_p  (least squares);  p_i = ln(E_i/E_i+1) / ln(d_i/d_i+1) (4.3)
 //! ```
@@ -220,6 +223,98 @@ pub fn e_u(
     surface_band: f64,
 ) -> Result<BinnedError, MetricError> {
     binned_relative_l2(z, u_sph, u_ref, 0.0, surface_band)
+}
+
+/// Pointwise relative deviation (u_sph − u_ref)/u_ref (signed, -) of each
+/// bin with `lo < z < hi` whose z and SPH value are finite, as (z, deviation)
+/// pairs in input order; the one definition behind [`column_deviation`] and
+/// the deviation figure. A non-finite or zero reference value is an error.
+pub fn relative_deviation(
+    z: &[f64],
+    u_sph: &[f64],
+    u_ref: &dyn Fn(f64) -> f64,
+    lo: f64,
+    hi: f64,
+) -> Result<Vec<(f64, f64)>, MetricError> {
+    check_len("values (vs z)", u_sph.len(), z.len())?;
+    let mut out = Vec::new();
+    for (index, (&zi, &ui)) in z.iter().zip(u_sph).enumerate() {
+        if !(zi.is_finite() && zi > lo && zi < hi && ui.is_finite()) {
+            continue;
+        }
+        let r = u_ref(zi);
+        if !r.is_finite() {
+            return Err(MetricError::NonFinite {
+                what: "reference",
+                index,
+                value: r,
+            });
+        }
+        if r == 0.0 {
+            return Err(MetricError::ZeroReference {
+                what: "velocity at a bin",
+            });
+        }
+        out.push((zi, (ui - r) / r));
+    }
+    Ok(out)
+}
+
+/// The whole-column velocity metrics (docs/validation.md §1, "Whole-column
+/// metrics"): the band metric [`e_u`] leaves out the surface layer
+/// H − 2h < z < H, where the velocity is largest; these cover it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColumnDeviation {
+    /// E_u over the whole water column 0 < z < H (relative L2, -), with its
+    /// bins.
+    pub e_u: BinnedError,
+    /// Largest |u_sph − u_ref| / u_ref over those bins (-).
+    pub max: f64,
+    /// Height of the bin where it occurs (m).
+    pub max_z: f64,
+    /// (u_sph − u_ref)/u_ref of the topmost of those bins (signed, -).
+    pub surface: f64,
+    /// Height of that topmost bin (m).
+    pub surface_z: f64,
+}
+
+/// Whole-column metrics of the SPH velocity `u_sph` (m/s) at bin heights
+/// `z` (m) against `u_ref(z)` (m/s), over the bins with 0 < z < `depth` (H):
+/// E_u over those bins, the largest pointwise relative deviation and where
+/// it is, and the signed deviation of the topmost bin below H. Bins with a
+/// non-finite z or value (empty bins) and bins at or above H are left out.
+/// Errors as [`binned_relative_l2`] and [`relative_deviation`].
+pub fn column_deviation(
+    z: &[f64],
+    u_sph: &[f64],
+    u_ref: &dyn Fn(f64) -> f64,
+    depth: f64,
+) -> Result<ColumnDeviation, MetricError> {
+    let e_u = binned_relative_l2(z, u_sph, u_ref, 0.0, depth)?;
+    let dev = relative_deviation(z, u_sph, u_ref, 0.0, depth)?;
+    // binned_relative_l2 found at least one bin, and the same bins pass here
+    let (max_z, max) = dev
+        .iter()
+        .map(|&(z, d)| (z, d.abs()))
+        .fold((f64::NAN, -1.0), |m, x| if x.1 > m.1 { x } else { m });
+    let (surface_z, surface) =
+        dev.iter().copied().fold(
+            (f64::NEG_INFINITY, f64::NAN),
+            |m, x| {
+                if x.0 > m.0 {
+                    x
+                } else {
+                    m
+                }
+            },
+        );
+    Ok(ColumnDeviation {
+        e_u,
+        max,
+        max_z,
+        surface,
+        surface_z,
+    })
 }
 
 /// E_τ, eq (4.2): SPH shear stress `tau_sph` (Pa) at bin centres `z` (m)
@@ -521,6 +616,76 @@ mod tests {
             0.05 - 2.0 * 0.001,
         );
         assert!(matches!(r, Err(MetricError::NonFinite { .. })));
+    }
+
+    #[test]
+    fn column_deviation_hand_values() {
+        // H = 0.05, reference u = 10 z. Bins: one below the datum and one
+        // above H (both out, their 99 m/s would dominate), one empty (NaN),
+        // and deviations +5 %, −8 %, 0, −3 % at 0.01, 0.02, 0.04, 0.048 m.
+        let z = [-0.002, 0.01, 0.02, 0.03, 0.04, 0.048, 0.052];
+        let u_ref = |z: f64| 10.0 * z;
+        let u = [99.0, 0.105, 0.184, f64::NAN, 0.4, 0.4656, 99.0];
+        let c = column_deviation(&z, &u, &u_ref, 0.05).unwrap();
+        assert_eq!((c.e_u.bins, c.e_u.skipped), (4, 1));
+        assert_eq!((c.e_u.lo, c.e_u.hi), (0.0, 0.05));
+        // ‖(0.005, −0.016, 0, −0.0144)‖ / ‖(0.1, 0.2, 0.4, 0.48)‖
+        let num: f64 = 0.005f64.powi(2) + 0.016f64.powi(2) + 0.0144f64.powi(2);
+        let den: f64 = 0.01 + 0.04 + 0.16 + 0.2304;
+        assert_abs_diff_eq!(c.e_u.value, (num / den).sqrt(), epsilon = 1e-14);
+        assert_abs_diff_eq!(c.max, 0.08, epsilon = 1e-12);
+        assert_eq!(c.max_z, 0.02);
+        assert_abs_diff_eq!(c.surface, -0.03, epsilon = 1e-12);
+        assert_eq!(c.surface_z, 0.048);
+        // the band metric (H − 2h = 0.04) sees only the first two bins
+        let band = e_u(&z, &u, &u_ref, 0.04).unwrap();
+        assert_eq!(band.bins, 2);
+        let band_num: f64 = 0.005f64.powi(2) + 0.016f64.powi(2);
+        assert_abs_diff_eq!(band.value, (band_num / 0.05).sqrt(), epsilon = 1e-14);
+        // an empty top bin: the surface deviation is the next bin down's
+        let mut u2 = u;
+        u2[5] = f64::NAN;
+        let c2 = column_deviation(&z, &u2, &u_ref, 0.05).unwrap();
+        assert_eq!((c2.surface_z, c2.surface), (0.04, 0.0));
+        assert_eq!(c2.e_u.bins, 3);
+        // the largest deviation is located where it is, also at the top
+        let mut u3 = u;
+        u3[5] = 0.48 * 1.12;
+        let c3 = column_deviation(&z, &u3, &u_ref, 0.05).unwrap();
+        assert_abs_diff_eq!(c3.max, 0.12, epsilon = 1e-12);
+        assert_eq!(c3.max_z, 0.048);
+        assert_abs_diff_eq!(c3.surface, 0.12, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn column_deviation_of_a_uniform_error_and_errors() {
+        // u = 1.04 × an analytic (log-like) reference: E_u = max = surface = 4 %
+        let u_ref = |z: f64| (1.0 + z / 0.001).ln();
+        let z: Vec<f64> = (0..25).map(|k| 0.001 + 0.002 * k as f64).collect();
+        let u: Vec<f64> = z.iter().map(|&z| 1.04 * u_ref(z)).collect();
+        let c = column_deviation(&z, &u, &u_ref, 0.05).unwrap();
+        assert_eq!(c.e_u.bins, 25);
+        assert_abs_diff_eq!(c.e_u.value, 0.04, epsilon = 1e-12);
+        assert_abs_diff_eq!(c.max, 0.04, epsilon = 1e-12);
+        assert_abs_diff_eq!(c.surface, 0.04, epsilon = 1e-12);
+        assert_eq!(c.surface_z, z[24]);
+        // no bin below H, a zero or non-finite reference: errors, not NaN
+        assert!(matches!(
+            column_deviation(&[0.06], &[1.0], &u_ref, 0.05),
+            Err(MetricError::NoBins { .. })
+        ));
+        assert!(matches!(
+            relative_deviation(&[0.01, 0.02], &[1.0, 1.0], &|z| z - 0.02, 0.0, 0.05),
+            Err(MetricError::ZeroReference { .. })
+        ));
+        assert!(matches!(
+            column_deviation(&[0.01], &[1.0], &|_| f64::NAN, 0.05),
+            Err(MetricError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            relative_deviation(&[0.01], &[1.0, 2.0], &u_ref, 0.0, 0.05),
+            Err(MetricError::LengthMismatch { .. })
+        ));
     }
 
     #[test]
