@@ -305,6 +305,12 @@ pub struct VerifySettings {
     pub e_tau: f64,
     /// Max relative discharge trend over the averaging window (-).
     pub steadiness: f64,
+    /// Max relative L2 velocity error over the whole water column
+    /// 0 < z < H (-), docs/validation.md §1.
+    pub e_u_column: f64,
+    /// Max pointwise |u_sph − u_1d| / u_1d over the bins of the whole
+    /// column (-), docs/validation.md §1.
+    pub max_deviation: f64,
 }
 
 /// A complete, validated case.
@@ -848,6 +854,8 @@ impl Case {
             e_u: r.num("verify.e_u", Open(0.0), Closed(10.0), "-")?,
             e_tau: r.num("verify.e_tau", Open(0.0), Closed(10.0), "-")?,
             steadiness: r.num("verify.steadiness", Open(0.0), Closed(10.0), "-")?,
+            e_u_column: r.num("verify.e_u_column", Open(0.0), Closed(10.0), "-")?,
+            max_deviation: r.num("verify.max_deviation", Open(0.0), Closed(10.0), "-")?,
         };
         let name = r.string("name")?;
         if name.is_empty()

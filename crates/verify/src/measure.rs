@@ -14,6 +14,21 @@ use crate::metrics::{self, BinnedError, Interpolator, MetricError};
 pub struct RunMetrics {
     /// E_u = ‖u_sph − u_1d‖/‖u_1d‖ over bins with 0 < z < H − 2h.
     pub e_u: f64,
+    /// E_u over the whole water column: bins with 0 < z < H at their mean
+    /// particle height; bins whose mean height is at or above H, and empty
+    /// bins, are left out (docs/validation.md §1, "Whole-column metrics").
+    pub e_u_column: f64,
+    /// Largest |u_sph − u_1d| / u_1d over the bins of `e_u_column` (-).
+    pub max_deviation: f64,
+    /// Height of the bin of `max_deviation` (m).
+    pub max_deviation_z: f64,
+    /// (u_sph − u_1d)/u_1d of the topmost bin of `e_u_column`, the one
+    /// nearest the surface (signed, -).
+    pub surface_deviation: f64,
+    /// Height of that topmost bin (m).
+    pub surface_deviation_z: f64,
+    /// Bins used by `e_u_column`.
+    pub bins_column: usize,
     /// E_u against the 1-D *transient* from the same start at the same
     /// time-averaging window (separates "not yet steady" from "wrong").
     pub e_u_transient: f64,
@@ -176,6 +191,12 @@ pub fn measure(
         "E_u",
         metrics::e_u(&zs, &pr.u, &|z| u1.eval(z), surface_band),
     )?;
+    // The same over the whole column 0 < z < H: the 1-D profile covers
+    // z_b..H, so every bin below H has a reference value.
+    let column = metric(
+        "E_u (whole column)",
+        metrics::column_deviation(&zs, &pr.u, &|z| u1.eval(z), case.flow.depth),
+    )?;
     // The 1-D transient from the same start, averaged over the same window.
     let t_end = out.stats.t;
     let n_avg = 8;
@@ -226,6 +247,12 @@ pub fn measure(
     let sp = &reference.steady.profile;
     Ok(RunMetrics {
         e_u: e_u.value,
+        e_u_column: column.e_u.value,
+        max_deviation: column.max,
+        max_deviation_z: column.max_z,
+        surface_deviation: column.surface,
+        surface_deviation_z: column.surface_z,
+        bins_column: column.e_u.bins,
         e_u_transient,
         e_tau_total,
         e_tau_bins,

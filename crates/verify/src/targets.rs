@@ -1,11 +1,14 @@
 //! The one table of gates and targets (docs/validation.md §1).
 //!
 //! * **Gates** fail a run (exit status 4). Their bounds are the case's
-//!   `[verify]` keys (`verify.e_u`, `verify.e_tau`, `verify.steadiness`), so
-//!   a case file can tighten them; for a refinement study the gate is that
-//!   the default scheme's errors decrease.
+//!   `[verify]` keys (`verify.e_u`, `verify.e_tau`, `verify.steadiness`,
+//!   `verify.e_u_column`, `verify.max_deviation`), so a case file can
+//!   tighten them; for a refinement study the gate is that the default
+//!   scheme's errors decrease.
 //! * **Targets** are reported with pass/miss and never fail a run: the
-//!   constants below.
+//!   constants below. The whole-column gates are regression gates (the
+//!   measured value plus a margin) while the whole-column targets are the
+//!   goal, not met yet at 4 mm (docs/validation.md §1).
 //!
 //! [`verify_checks`] and [`converge_checks`] are every gate and target the
 //! `verify` and `converge` studies report, built from this table only.
@@ -28,36 +31,70 @@ pub const E_TAU_PLANE: f64 = 0.05;
 /// same d_p (-).
 pub const COST_RATIO: f64 = 2.0;
 
+/// Target E_u over the whole water column 0 < z < H at d_p = 4 mm (-).
+pub const E_U_COLUMN_4MM: f64 = 0.03;
+/// Target E_u over the whole water column at d_p = 2 mm (-).
+pub const E_U_COLUMN_2MM: f64 = 0.015;
+/// Target largest pointwise |u_sph − u_1d| / u_1d at d_p = 4 mm (-).
+pub const MAX_DEVIATION_4MM: f64 = 0.05;
+/// Target largest pointwise |u_sph − u_1d| / u_1d at d_p = 2 mm (-).
+pub const MAX_DEVIATION_2MM: f64 = 0.03;
+/// Target |deviation| of the topmost bin below H at d_p = 2 mm (-).
+pub const SURFACE_DEVIATION_2MM: f64 = 0.03;
+
 /// The spacings (m) the E_u targets are tabulated at, with their targets.
 pub const E_U_TARGETS: [(f64, f64); 2] = [(0.004, E_U_4MM), (0.002, E_U_2MM)];
+/// The whole-column E_u targets by spacing (m).
+pub const E_U_COLUMN_TARGETS: [(f64, f64); 2] = [(0.004, E_U_COLUMN_4MM), (0.002, E_U_COLUMN_2MM)];
+/// The largest-deviation targets by spacing (m).
+pub const MAX_DEVIATION_TARGETS: [(f64, f64); 2] =
+    [(0.004, MAX_DEVIATION_4MM), (0.002, MAX_DEVIATION_2MM)];
 
 /// Whether two spacings are the same tabulated spacing (1e-9 m apart at most).
 pub fn same_spacing(a: f64, b: f64) -> bool {
     (a - b).abs() < 1e-9
 }
 
-/// The E_u target tabulated exactly at `dp` (m), if any (refinement rows).
-pub fn e_u_target_at(dp: f64) -> Option<f64> {
-    E_U_TARGETS
+/// The target of `table` tabulated exactly at `dp` (m), if any
+/// (refinement rows).
+pub fn target_at(table: &[(f64, f64); 2], dp: f64) -> Option<f64> {
+    table
         .iter()
         .find(|(d, _)| same_spacing(*d, dp))
         .map(|&(_, t)| t)
 }
 
+/// The target of `table` for a single run at `dp` (m): the 4 mm target at
+/// 4 mm and coarser, the 2 mm target below.
+pub fn target_for(table: &[(f64, f64); 2], dp: f64) -> f64 {
+    if dp >= table[0].0 - 1e-12 {
+        table[0].1
+    } else {
+        table[1].1
+    }
+}
+
+/// The E_u target tabulated exactly at `dp` (m), if any (refinement rows).
+pub fn e_u_target_at(dp: f64) -> Option<f64> {
+    target_at(&E_U_TARGETS, dp)
+}
+
 /// The E_u target of a single run at `dp` (m): the 4 mm target at 4 mm and
 /// coarser, the 2 mm target below.
 pub fn e_u_target(dp: f64) -> f64 {
-    if dp >= E_U_TARGETS[0].0 - 1e-12 {
-        E_U_4MM
-    } else {
-        E_U_2MM
-    }
+    target_for(&E_U_TARGETS, dp)
+}
+
+/// "at z = 41.2 mm" for the detail of a deviation check.
+fn at_height(z: f64) -> String {
+    format!("at z = {:.1} mm", 1e3 * z)
 }
 
 /// Gates and targets of a default-scheme `verify` run.
 pub fn verify_checks(case: &Case, m: &RunMetrics) -> Vec<Check> {
     let v = &case.verify;
-    let target_u = e_u_target(case.sph.particle_spacing);
+    let dp = case.sph.particle_spacing;
+    let target_u = e_u_target(dp);
     vec![
         Check::at_most("E_u (mixing length, default scheme)", m.e_u, v.e_u),
         Check::at_most("E_τ plane-flux total", m.e_tau_total, v.e_tau),
@@ -67,7 +104,42 @@ pub fn verify_checks(case: &Case, m: &RunMetrics) -> Vec<Check> {
             v.steadiness,
         )
         .with_detail("a flow still accelerating or decaying is not converged"),
+        Check::at_most(
+            "E_u whole column 0 < z < H (regression gate)",
+            m.e_u_column,
+            v.e_u_column,
+        ),
+        Check::at_most(
+            "largest |u − u_1d|/u_1d, whole column (regression gate)",
+            m.max_deviation,
+            v.max_deviation,
+        )
+        .with_detail(at_height(m.max_deviation_z)),
         Check::at_most("E_u target (docs/validation.md §1)", m.e_u, target_u).target(),
+        Check::at_most(
+            "E_u whole column target",
+            m.e_u_column,
+            target_for(&E_U_COLUMN_TARGETS, dp),
+        )
+        .target(),
+        Check::at_most(
+            "largest |u − u_1d|/u_1d target",
+            m.max_deviation,
+            target_for(&MAX_DEVIATION_TARGETS, dp),
+        )
+        .with_detail(at_height(m.max_deviation_z))
+        .target(),
+        Check::at_most(
+            "|top-bin deviation| (target at 2 mm)",
+            m.surface_deviation.abs(),
+            SURFACE_DEVIATION_2MM,
+        )
+        .with_detail(format!(
+            "{:+.2} % {}",
+            100.0 * m.surface_deviation,
+            at_height(m.surface_deviation_z)
+        ))
+        .target(),
         Check::at_most(
             "pressure-pair share of mid-depth shear (target at 2 mm)",
             m.pressure_share_mid,
@@ -91,7 +163,9 @@ pub struct CostRow<'a> {
 }
 
 /// The targets of the default scheme in a refinement study, reported (not
-/// gating): E_u ≤ 0.05 at 4 mm and ≤ 0.03 at 2 mm, pressure-pair share of
+/// gating): E_u ≤ 0.05 at 4 mm and ≤ 0.03 at 2 mm; over the whole column
+/// E_u ≤ 0.03 / 0.015 and the largest pointwise deviation ≤ 5 % / 3 % at
+/// 4 / 2 mm, the top bin within 3 % at 2 mm; pressure-pair share of
 /// the mid-depth shear ≤ 10 % at 2 mm, plane-flux total within 5 % of
 /// ρgS0(H − z), and a cost per physical second at most 2× the `paper`
 /// scheme's at the same d_p.
@@ -103,7 +177,41 @@ pub fn converge_checks(rows: &[CostRow]) -> Vec<Check> {
         if let Some(b) = e_u_target_at(r.dp) {
             out.push(Check::at_most(format!("E_u at d_p = {mm} mm"), m.e_u, b).target());
         }
+        if let Some(b) = target_at(&E_U_COLUMN_TARGETS, r.dp) {
+            out.push(
+                Check::at_most(
+                    format!("E_u whole column at d_p = {mm} mm"),
+                    m.e_u_column,
+                    b,
+                )
+                .target(),
+            );
+        }
+        if let Some(b) = target_at(&MAX_DEVIATION_TARGETS, r.dp) {
+            out.push(
+                Check::at_most(
+                    format!("largest |u − u_1d|/u_1d at d_p = {mm} mm"),
+                    m.max_deviation,
+                    b,
+                )
+                .with_detail(at_height(m.max_deviation_z))
+                .target(),
+            );
+        }
         if same_spacing(r.dp, E_U_TARGETS[1].0) {
+            out.push(
+                Check::at_most(
+                    format!("|top-bin deviation| at d_p = {mm} mm"),
+                    m.surface_deviation.abs(),
+                    SURFACE_DEVIATION_2MM,
+                )
+                .with_detail(format!(
+                    "{:+.2} % {}",
+                    100.0 * m.surface_deviation,
+                    at_height(m.surface_deviation_z)
+                ))
+                .target(),
+            );
             out.push(
                 Check::at_most(
                     format!("pressure-pair share of mid-depth shear at d_p = {mm} mm"),
@@ -142,6 +250,118 @@ pub fn converge_checks(rows: &[CostRow]) -> Vec<Check> {
 mod tests {
     use super::*;
 
+    fn metrics(e_u_column: f64, max_deviation: f64, surface: f64) -> RunMetrics {
+        RunMetrics {
+            e_u: 0.02,
+            e_u_column,
+            max_deviation,
+            max_deviation_z: 0.0465,
+            surface_deviation: surface,
+            surface_deviation_z: 0.0465,
+            bins_column: 12,
+            e_u_transient: 0.02,
+            e_tau_total: 0.01,
+            e_tau_bins: 0.1,
+            e_tau_model: 0.1,
+            pressure_share_mid: 0.0,
+            pressure_stress_mid: 0.0,
+            nu_numerical_mid: 0.0,
+            nu_t_mid: 2e-4,
+            model_stress_mid: 1.0,
+            q_ratio: 0.98,
+            trend: 0.001,
+            steady: true,
+            steadiness_judged: true,
+            bins: 10,
+        }
+    }
+
+    fn find<'a>(checks: &'a [Check], name: &str) -> &'a Check {
+        checks
+            .iter()
+            .find(|c| c.name.starts_with(name))
+            .unwrap_or_else(|| panic!("no check {name} in {checks:?}"))
+    }
+
+    #[test]
+    fn whole_column_gates_fail_and_targets_only_miss() {
+        let case = Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004"])
+            .unwrap();
+        let (g_col, g_max) = (case.verify.e_u_column, case.verify.max_deviation);
+        // inside the regression gates, outside the 4 mm targets: passes, with
+        // the targets reported as missed
+        let m = metrics(0.5 * (g_col + 0.03), 0.5 * (g_max + 0.05), -0.06);
+        let c = verify_checks(&case, &m);
+        assert!(crate::report::reasons(&c).is_empty(), "{c:?}");
+        for name in [
+            "E_u whole column target",
+            "largest |u − u_1d|/u_1d target",
+            "|top-bin deviation|",
+        ] {
+            let t = find(&c, name);
+            assert!(!t.gate && !t.passed, "{t:?}");
+        }
+        assert_eq!(find(&c, "E_u whole column target").tolerance, 0.03);
+        assert_eq!(find(&c, "largest |u − u_1d|/u_1d target").tolerance, 0.05);
+        assert_eq!(find(&c, "|top-bin deviation|").value, 0.06);
+        assert!(find(&c, "largest |u − u_1d|/u_1d target")
+            .detail
+            .contains("46.5 mm"));
+        // above each gate: the run fails with that reason
+        let m = metrics(g_col * 1.01, 0.01, 0.0);
+        let r = crate::report::reasons(&verify_checks(&case, &m));
+        assert_eq!(r.len(), 1, "{r:?}");
+        assert!(r[0].starts_with("E_u whole column"), "{r:?}");
+        let m = metrics(0.01, g_max * 1.01, 0.0);
+        let r = crate::report::reasons(&verify_checks(&case, &m));
+        assert_eq!(r.len(), 1, "{r:?}");
+        assert!(r[0].starts_with("largest |u − u_1d|/u_1d"), "{r:?}");
+        // a non-finite metric fails its gate
+        let m = metrics(f64::NAN, 0.01, 0.0);
+        assert_eq!(crate::report::reasons(&verify_checks(&case, &m)).len(), 1);
+        // the targets at 2 mm are the tighter ones
+        let fine = case
+            .with_overrides(&["sph.particle_spacing=0.002"])
+            .unwrap();
+        let c = verify_checks(&fine, &metrics(0.02, 0.04, 0.02));
+        assert_eq!(find(&c, "E_u whole column target").tolerance, 0.015);
+        assert_eq!(find(&c, "largest |u − u_1d|/u_1d target").tolerance, 0.03);
+        assert!(find(&c, "|top-bin deviation|").passed);
+    }
+
+    #[test]
+    fn converge_targets_by_spacing() {
+        let (coarse, fine) = (metrics(0.02, 0.04, -0.05), metrics(0.01, 0.02, -0.02));
+        let rows = [
+            CostRow {
+                scheme: "default",
+                dp: 0.004,
+                metrics: &coarse,
+                cost: 1.0,
+            },
+            CostRow {
+                scheme: "default",
+                dp: 0.002,
+                metrics: &fine,
+                cost: 1.0,
+            },
+        ];
+        let c = converge_checks(&rows);
+        assert!(c.iter().all(|c| !c.gate));
+        assert_eq!(find(&c, "E_u whole column at d_p = 4 mm").tolerance, 0.03);
+        assert_eq!(find(&c, "E_u whole column at d_p = 2 mm").tolerance, 0.015);
+        assert_eq!(
+            find(&c, "largest |u − u_1d|/u_1d at d_p = 2 mm").tolerance,
+            0.03
+        );
+        // the top-bin target only at 2 mm
+        assert!(find(&c, "|top-bin deviation| at d_p = 2 mm").passed);
+        assert!(!c
+            .iter()
+            .any(|c| c.name == "|top-bin deviation| at d_p = 4 mm"));
+    }
+
     #[test]
     fn e_u_targets_by_spacing() {
         assert_eq!(e_u_target_at(0.004), Some(0.05));
@@ -151,5 +371,8 @@ mod tests {
         assert_eq!(e_u_target(0.004), 0.05);
         assert_eq!(e_u_target(0.002), 0.03);
         assert_eq!(e_u_target(0.001), 0.03);
+        assert_eq!(target_at(&E_U_COLUMN_TARGETS, 0.002), Some(0.015));
+        assert_eq!(target_for(&MAX_DEVIATION_TARGETS, 0.005), 0.05);
+        assert_eq!(target_for(&MAX_DEVIATION_TARGETS, 0.001), 0.03);
     }
 }
