@@ -7,6 +7,10 @@
 //!   of the case, `verify.e_u`), the plane-flux total stress matches the
 //!   linear law ρgS0(H − z) (E_τ ≤ `verify.e_tau`), the flow is steady, and
 //!   `verify` exits 0;
+//! * the whole-column metrics (docs/validation.md §1) are reported, finite
+//!   and within their regression gates `verify.e_u_column` and
+//!   `verify.max_deviation`; the top bin lies in the surface layer the band
+//!   metric leaves out;
 //! * the paper's plain scheme on the same run is at least 8× worse in E_u
 //!   and carries at least 10× the pressure-pair share of mid-depth shear —
 //!   the counter-example the default scheme fixes;
@@ -108,6 +112,45 @@ fn quick_verify_default_paper_sps_and_start_independence() {
         "E_tau (plane flux) = {e_tau} above {}",
         case.verify.e_tau
     );
+    // the whole column 0 < z < H, surface layer included
+    let e_col = metric(def, "e_u_column");
+    assert!(
+        e_col.is_finite() && e_col <= case.verify.e_u_column,
+        "whole-column E_u = {e_col} above the regression gate {}",
+        case.verify.e_u_column
+    );
+    let (dev, dev_z) = (metric(def, "max_deviation"), metric(def, "max_deviation_z"));
+    assert!(
+        dev.is_finite() && dev <= case.verify.max_deviation,
+        "largest deviation {dev} at z = {dev_z} m above the regression gate {}",
+        case.verify.max_deviation
+    );
+    let depth = case.flow.depth;
+    assert!(dev_z > 0.0 && dev_z < depth, "max_deviation_z = {dev_z}");
+    let (top, top_z) = (
+        metric(def, "surface_deviation"),
+        metric(def, "surface_deviation_z"),
+    );
+    assert!(
+        top.is_finite() && top.abs() <= dev,
+        "top-bin deviation {top}"
+    );
+    assert!(
+        top_z > case.surface_band() && top_z < depth,
+        "top bin at z = {top_z} m is not in the surface layer {} .. {depth} m",
+        case.surface_band()
+    );
+    assert!(metric(def, "bins_column") > metric(def, "bins"));
+    assert_eq!(summary["units"]["max_deviation_z"], "m");
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for needle in [
+        "E_u whole column 0 < z < H (regression gate)",
+        "E_u whole column target",
+        "h_deviation.svg",
+    ] {
+        assert!(report.contains(needle), "report.md lacks {needle}");
+    }
+    assert!(dir.join("h_deviation.svg").is_file());
     assert_eq!(
         def["metrics"]["steady"],
         Value::Bool(true),

@@ -1,17 +1,18 @@
 //! Figure recipes of the studies: which curves of a run go into which
 //! figure, drawn with the chart layer of [`crate::plots`]. The verify
-//! figures (a)–(g) are [`write_figures`]; the refinement figure is drawn by
+//! figures (a)–(h) are [`write_figures`]; the refinement figure is drawn by
 //! [`crate::studies::converge`] with [`crate::plots::convergence_svg`].
 
 use std::path::Path;
 
 use physics::Case;
 
-use crate::error::HarnessError;
+use crate::error::{metric, HarnessError};
 use crate::measure::{sample_heights, Reference, RunResult};
+use crate::metrics;
 use crate::plots::{self, Curve, Levels};
 
-/// Write the report figures (a)–(g); returns (file, caption) pairs.
+/// Write the report figures (a)–(h); returns (file, caption) pairs.
 pub fn write_figures(
     case: &Case,
     dir: &Path,
@@ -163,5 +164,49 @@ pub fn write_figures(
             plots::plane_flux_svg(&fig, &lv)?,
         )?;
     }
+    // (h) the pointwise deviation behind the whole-column metrics
+    // (docs/validation.md §1), for the first (default-scheme) run only: the
+    // others are tens of per cent off and would flatten its scale.
+    let u1 = reference.interpolator()?;
+    let depth = case.flow.depth;
+    let target = crate::targets::target_for(
+        &crate::targets::MAX_DEVIATION_TARGETS,
+        case.sph.particle_spacing,
+    );
+    let dev = metric(
+        "velocity deviation",
+        metrics::relative_deviation(
+            &sample_heights(&runs[0].output.profile),
+            &runs[0].output.profile.u,
+            &|z| u1.eval(z),
+            0.0,
+            depth,
+        ),
+    )?;
+    let band = |sign: f64| {
+        Curve::new(
+            format!(
+                "target {}{} %",
+                if sign > 0.0 { "+" } else { "−" },
+                100.0 * target
+            ),
+            vec![0.0, depth],
+            vec![sign * 100.0 * target; 2],
+        )
+    };
+    let deviation = plots::ProfileFigure {
+        subtitle: format!("{sub}, {}", runs[0].label),
+        reference: vec![band(1.0), band(-1.0)],
+        sph: vec![Curve::new(
+            format!("SPH {}", runs[0].label),
+            dev.iter().map(|d| d.0).collect(),
+            dev.iter().map(|d| 100.0 * d.1).collect(),
+        )],
+    };
+    put(
+        "h_deviation.svg",
+        "(h) velocity deviation from the 1-D profile per bin, whole column",
+        plots::deviation_svg(&deviation, &lv)?,
+    )?;
     Ok(out)
 }

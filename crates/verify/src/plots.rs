@@ -14,9 +14,9 @@
 //!   start of the averaging window;
 //! * [`convergence_svg`] — log–log error against d_p with the observed order
 //!   and a reference slope;
-//! * the report figures (a)–(g): [`velocity_svg`], [`velocity_log_svg`],
+//! * the report figures (a)–(h): [`velocity_svg`], [`velocity_log_svg`],
 //!   [`stress_svg`], [`drag_svg`], [`mixing_length_svg`], [`discharge_svg`],
-//!   [`plane_flux_svg`], each taking a small input struct plus the case
+//!   [`plane_flux_svg`], [`deviation_svg`], each taking a small input struct plus the case
 //!   [`Levels`] (bed, drag-zone top, datum, H − 2h).
 //!
 //! Colours are the Okabe–Ito palette by series index (index 0 is black: put
@@ -439,7 +439,7 @@ pub struct DischargeFigure {
 }
 
 // ---------------------------------------------------------------------------
-// Report figures (a)–(g)
+// Report figures (a)–(h)
 // ---------------------------------------------------------------------------
 
 fn titled(base: &str, subtitle: &str) -> String {
@@ -592,6 +592,32 @@ pub fn plane_flux_svg(fig: &PlaneFluxFigure, levels: &Levels) -> Result<String, 
         p.series.push(t.styled(SeriesStyle::Markers, 0));
     }
     p.ref_lines = levels.ref_lines();
+    p.include_zero = true;
+    profile_svg(&p)
+}
+
+/// (h) Relative velocity deviation (u_sph − u_1d)/u_1d per bin (%), over
+/// the whole column 0 < z < H: `fig.sph` holds the deviations (markers),
+/// `fig.reference` the target bands (dashed lines, e.g. ±5 %).
+pub fn deviation_svg(fig: &ProfileFigure, levels: &Levels) -> Result<String, PlotError> {
+    let mut p = ProfilePlot::new(
+        titled("(h) Velocity deviation from the 1-D profile", &fig.subtitle),
+        "(u_sph − u_1d)/u_1d (%)",
+        "z (m)",
+    );
+    for (i, c) in fig.reference.iter().enumerate() {
+        p.series.push(c.styled(SeriesStyle::Dashed, i));
+    }
+    let n = fig.reference.len().max(1);
+    for (i, c) in fig.sph.iter().enumerate() {
+        p.series.push(c.styled(SeriesStyle::Markers, n + i));
+    }
+    p.ref_lines = levels
+        .ref_lines()
+        .into_iter()
+        .filter(|r| r.z >= levels.datum)
+        .collect();
+    p.z_range = Some((levels.datum, levels.surface));
     p.include_zero = true;
     profile_svg(&p)
 }
@@ -1424,6 +1450,38 @@ mod tests {
         let (bold, light) = log_ticks(&(1.5e-4..0.06));
         assert_eq!(bold.len(), 8); // 2e-4 5e-4 1e-3 2e-3 5e-3 0.01 0.02 0.05
         assert_eq!(light.len(), 8 + 9 + 6);
+    }
+
+    #[test]
+    fn deviation_figure_has_bins_bands_and_levels() {
+        let l = levels();
+        let fig = ProfileFigure {
+            subtitle: "test case".into(),
+            reference: vec![
+                Curve::new("target +5 %", vec![0.0, l.surface], vec![5.0, 5.0]),
+                Curve::new("target −5 %", vec![0.0, l.surface], vec![-5.0, -5.0]),
+            ],
+            sph: vec![Curve::new(
+                "SPH default scheme",
+                vec![0.01, 0.03, 0.048],
+                vec![1.0, -2.0, -9.8],
+            )],
+        };
+        let svg = deviation_svg(&fig, &l).unwrap();
+        assert_has(
+            &svg,
+            &[
+                "(h) Velocity deviation",
+                "target +5 %",
+                "SPH default scheme",
+                "(u_sph − u_1d)/u_1d (%)",
+                "H − 2h",
+                "surface H",
+            ],
+        );
+        assert!(svg.contains("<circle"));
+        // the roughness layer below the datum is not part of the column
+        assert!(!texts(&svg).contains("bed z_b"));
     }
 
     #[test]

@@ -28,6 +28,8 @@ pub struct SweepRow {
     pub u_surface: f64,
     /// E_u of the 1-D profile vs the mixing-length 1-D reference.
     pub e_u_1d: f64,
+    /// The same over the whole water column 0 < z < H.
+    pub e_u_1d_column: f64,
     /// 1-D solve time (s).
     pub seconds_1d: f64,
     /// SPH metrics against the mixing-length reference (with `--sph`).
@@ -76,6 +78,10 @@ pub fn sweep_rows(
             "E_u (1-D)",
             metrics::e_u(&p.z, &p.u, &|z| u1.eval(z), c.surface_band()),
         )?;
+        let col = metric(
+            "E_u (1-D, whole column)",
+            metrics::column_deviation(&p.z, &p.u, &|z| u1.eval(z), c.flow.depth),
+        )?;
         plans.push(RunPlan {
             label: label.clone(),
             case: c,
@@ -91,6 +97,7 @@ pub fn sweep_rows(
             u_mean: st.summary.u_mean,
             u_surface: st.summary.u_surface,
             e_u_1d: e.value,
+            e_u_1d_column: col.e_u.value,
             seconds_1d,
             sph: None,
             seconds_sph: None,
@@ -153,8 +160,11 @@ pub fn sweep(
         "U (m/s)",
         "u_surface (m/s)",
         "E_u 1-D",
+        "E_u 1-D whole column",
         "1-D time (ms)",
         "E_u SPH",
+        "E_u SPH whole column",
+        "largest |dev| SPH (at z)",
         "q_SPH/q_1d(ML)",
         "SPH steady",
         "SPH time (s)",
@@ -168,8 +178,11 @@ pub fn sweep(
                 format!("{:.4}", r.u_mean),
                 format!("{:.4}", r.u_surface),
                 format!("{:.4}", r.e_u_1d),
+                format!("{:.4}", r.e_u_1d_column),
                 format!("{:.3}", 1e3 * r.seconds_1d),
                 num(r.sph.as_ref().map(|m| m.e_u), 4),
+                num(r.sph.as_ref().map(|m| m.e_u_column), 4),
+                r.sph.as_ref().map_or("-".into(), super::largest_deviation),
                 num(r.sph.as_ref().map(|m| m.q_ratio), 4),
                 r.sph.as_ref().map_or("-".into(), |m| {
                     if m.steady {

@@ -2,7 +2,7 @@
 //! §3): the 1-D reference, SPH with the mixing-length closure (default
 //! scheme), the paper's plain scheme and SPS, all for the same physical
 //! time; the gates and targets of [`crate::targets::verify_checks`], the
-//! report, summary.json and the figures (a)–(g).
+//! report, summary.json and the figures (a)–(h).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -204,6 +204,9 @@ fn build_report(
     let headers = [
         "run",
         "E_u",
+        "E_u whole column",
+        "largest |dev| (at z)",
+        "top-bin dev (at z)",
         "E_u vs 1-D transient",
         "E_τ plane total",
         "E_τ bins total",
@@ -226,6 +229,9 @@ fn build_report(
             vec![
                 x.label.clone(),
                 f4(m.e_u),
+                f4(m.e_u_column),
+                super::largest_deviation(m),
+                super::top_bin_deviation(m),
                 f4(m.e_u_transient),
                 f4(m.e_tau_total),
                 f4(m.e_tau_bins),
