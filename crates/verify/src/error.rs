@@ -37,6 +37,18 @@ pub enum HarnessError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
+    /// The worker pool of [`crate::schedule::run_plans`] could not start.
+    #[error("cannot start the worker pool: {0}")]
+    Pool(String),
+    /// A run of a plan was missing from the execution order.
+    #[error("run {0} of the plan is missing from the execution order")]
+    NotScheduled(usize),
+    /// A run panicked (a bug; the other runs still finish).
+    #[error("SPH run `{0}` panicked")]
+    Panicked(String),
+    /// A study's report was asked for without its runs.
+    #[error("the {0} study has no runs to report")]
+    NoRuns(&'static str),
     /// Output failed.
     #[error("cannot write {path}: {message}")]
     Io {

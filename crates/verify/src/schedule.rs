@@ -132,14 +132,17 @@ pub fn timing(case: &Case, reference: &Reference) -> (f64, f64) {
 pub type Progress<'a> = dyn FnMut(&str, &sph::Progress) + Send + 'a;
 
 /// Run several plans against one reference and return their results in plan
-/// order. With more than one plan the runs go side by side: `threads`
-/// workers (default: all cores) are shared out, one run per worker and
-/// `threads / runs` threads per run when there are more workers than runs.
-/// SPH results do not depend on the thread count, so this changes the wall
-/// time only (on the 2-core CI machine ≈ 1.5–2× less than running the
-/// small d_p = 4 mm cases one after another on 2 threads each, which
-/// scale poorly). `order` is the execution order (longest first balances
-/// the workers); the first error in plan order is returned.
+/// order. With more than one plan the runs go side by side on a local rayon
+/// pool of N workers (`threads`, default: all cores, at most one per plan),
+/// each worker running one SPH run at a time with `threads / plans` threads
+/// (one thread when there are at least as many runs as workers). SPH
+/// results do not depend on the thread count, so this changes the wall
+/// time only (on the 2-core CI machine ≈ 1.5–2× less than running the small
+/// d_p = 4 mm cases one after another on 2 threads each, which scale
+/// poorly). `order` is the execution order: the pool takes the runs first
+/// in, first out, so the slowest run given first starts first and the
+/// workers finish together; the first error in plan order is returned. The
+/// same runs can go to separate processes instead (docs/usage.md §3.2).
 pub fn run_plans(
     plans: &[RunPlan],
     order: &[usize],
@@ -158,55 +161,38 @@ pub fn run_plans(
             .collect();
     }
     let per_run = (total / plans.len()).max(1);
-    let next = std::sync::atomic::AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .thread_name(|i| format!("roughbed-run-{i}"))
+        .build()
+        .map_err(|e| HarnessError::Pool(e.to_string()))?;
     let slots: Vec<std::sync::Mutex<Option<Result<RunResult, HarnessError>>>> =
         plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
-    // each run's thread budget; a worker that finds the queue empty hands
-    // its threads to the run that started last (the one with the most work
-    // left), so no core idles while a run is left (results do not depend
-    // on the thread count)
-    let budgets: Vec<std::sync::Arc<std::sync::atomic::AtomicUsize>> = plans
-        .iter()
-        .map(|_| std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(per_run)))
-        .collect();
-    let running = std::sync::Mutex::new(Vec::<usize>::new());
     let shared = std::sync::Mutex::new(progress);
-    std::thread::scope(|scope| {
-        for _ in 0..workers {
-            scope.spawn(|| {
-                let mut mine = per_run;
-                loop {
-                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&i) = order.get(k) else {
-                        let run = running.lock().unwrap_or_else(|e| e.into_inner());
-                        if let Some(&j) = run.last() {
-                            budgets[j].fetch_add(mine, std::sync::atomic::Ordering::Relaxed);
-                        }
-                        break;
-                    };
-                    budgets[i].store(mine, std::sync::atomic::Ordering::Relaxed);
-                    running.lock().unwrap_or_else(|e| e.into_inner()).push(i);
-                    let plan = RunPlan {
-                        threads: Some(mine),
-                        ..plans[i].clone()
-                    };
-                    let r = run_one(
-                        &plan,
-                        reference,
-                        &mut |l, p| {
+    pool.scope_fifo(|scope| {
+        for &i in order.iter().filter(|&&i| i < plans.len()) {
+            let (slots, shared) = (&slots, &shared);
+            scope.spawn_fifo(move |_| {
+                let plan = RunPlan {
+                    threads: Some(per_run),
+                    ..plans[i].clone()
+                };
+                // the run goes on its own OS thread, the worker waits for it:
+                // a rayon worker waiting inside `sph::run` (which installs
+                // the run's own pool) would steal and start the next queued
+                // run on its stack, so more runs than workers would go at
+                // once and out of order
+                let r = std::thread::scope(|t| {
+                    t.spawn(|| {
+                        cross_check(&plan, reference, &mut |l, p| {
                             let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
                             f(l, p)
-                        },
-                        Some(budgets[i].clone()),
-                    );
-                    running
-                        .lock()
-                        .unwrap_or_else(|e| e.into_inner())
-                        .retain(|&j| j != i);
-                    // threads handed to this run come back to its worker
-                    mine = budgets[i].load(std::sync::atomic::Ordering::Relaxed).max(1);
-                    *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
-                }
+                        })
+                    })
+                    .join()
+                    .unwrap_or_else(|_| Err(HarnessError::Panicked(plan.label.clone())))
+                });
+                *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
             });
         }
     });
@@ -216,7 +202,7 @@ pub fn run_plans(
         .map(|(i, s)| {
             s.into_inner()
                 .unwrap_or_else(|e| e.into_inner())
-                .unwrap_or_else(|| panic!("plan {i} missing from the execution order"))
+                .unwrap_or(Err(HarnessError::NotScheduled(i)))
         })
         .collect()
 }
@@ -226,17 +212,6 @@ pub fn cross_check(
     plan: &RunPlan,
     reference: &Reference,
     progress: &mut Progress,
-) -> Result<RunResult, HarnessError> {
-    run_one(plan, reference, progress, None)
-}
-
-/// [`cross_check`] with a thread budget the run follows (see
-/// [`sph::RunOptions::thread_budget`]).
-fn run_one(
-    plan: &RunPlan,
-    reference: &Reference,
-    progress: &mut Progress,
-    thread_budget: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
 ) -> Result<RunResult, HarnessError> {
     plan.case.check_sph()?;
     let mut case = plan.case.clone();
@@ -253,7 +228,6 @@ fn run_one(
         init_profile: Some(table),
         t_end: Some(plan.t_end),
         threads: plan.threads,
-        thread_budget,
         ..Default::default()
     };
     let label = plan.label.clone();
