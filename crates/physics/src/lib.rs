@@ -17,6 +17,7 @@
 pub mod case;
 pub mod closures;
 pub mod io;
+pub mod json;
 pub mod numeric;
 pub mod table;
 

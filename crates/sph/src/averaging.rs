@@ -136,31 +136,44 @@ impl BinAccumulator {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct BinProfile {
     /// Bin centre z (m).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub z: Vec<f64>,
     /// Mean height of the samples in the bin (m): where the bin averages
     /// sit (rows of the initial lattice need not be centred in the bins).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub z_mean: Vec<f64>,
     /// ⟨u⟩ (m/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub u: Vec<f64>,
     /// ⟨w⟩ (m/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub w: Vec<f64>,
     /// ⟨ρ⟩ (kg/m³).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub rho: Vec<f64>,
     /// ⟨P⟩ (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub p: Vec<f64>,
     /// Modelled turbulent stress ⟨τ_xz⟩ (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub tau_model: Vec<f64>,
     /// Viscous stress ⟨ρ ν0 ∂u/∂z⟩ (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub tau_visc: Vec<f64>,
     /// Resolved Reynolds stress −ρ⟨u′w′⟩ (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub tau_reynolds: Vec<f64>,
     /// τ_model + τ_visc + τ_Re (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub tau_total: Vec<f64>,
     /// Drag acceleration ⟨τ_d/ρ⟩ (m/s²).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub drag: Vec<f64>,
     /// rms of u′ (m/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub u_rms: Vec<f64>,
     /// rms of w′ (m/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub w_rms: Vec<f64>,
     /// Particle samples per bin (-).
     pub samples: Vec<u64>,
@@ -276,12 +289,16 @@ pub struct WindowAccumulator {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct WindowProfile {
     /// Window start (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub t0: f64,
     /// Window end (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub t1: f64,
     /// ⟨u⟩ per bin (m/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub u: Vec<f64>,
     /// Depth-mean of ⟨u⟩ over bins (m/s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub u_mean: f64,
 }
 
@@ -405,20 +422,28 @@ impl PlaneAccumulator {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct PlaneFlux {
     /// Plane height (m).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub z: Vec<f64>,
     /// Pressure pair forces (Pa) — numerical, not physical.
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub pressure: Vec<f64>,
     /// Lo–Shao laminar viscosity pairs (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub laminar: Vec<f64>,
     /// Modelled turbulent stress pairs (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub turbulent: Vec<f64>,
     /// Resolved −ρ⟨u′w′⟩ (Pa), interpolated from the bins.
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub reynolds: Vec<f64>,
     /// Sum (Pa).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub total: Vec<f64>,
     /// ∂⟨u⟩/∂z from the bin means (1/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub dudz: Vec<f64>,
     /// Effective numerical viscosity pressure / (ρ0 ∂⟨u⟩/∂z) (m²/s).
+    #[serde(deserialize_with = "physics::json::nan_vec")]
     pub nu_numerical: Vec<f64>,
 }
 

@@ -140,19 +140,26 @@ pub struct Progress {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRow {
     /// t (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub t: f64,
     /// q = Σ m u/ρ / L (m²/s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub q: f64,
     /// Σ ½ m |u|² / L (J/m²).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub kinetic_energy: f64,
     /// max |u| (m/s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub u_max: f64,
     /// max |ρ − ρ_H(z)|/ρ0 (-).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub density_spread: f64,
     /// Time step (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub dt: f64,
     /// Mean height of the fluid particles (m): (z_b + H)/2 for the initial
     /// column; a rise shows the column swelling (particle disorder, shifting).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub z_mean: f64,
 }
 
@@ -252,23 +259,27 @@ pub struct RunStats {
     /// Steps in total (incl. before a resume).
     pub total_steps: u64,
     /// Wall time (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub wall_seconds: f64,
     /// Fluid particles.
     pub fluid_particles: usize,
     /// Wall particles.
     pub wall_particles: usize,
     /// Particle-steps per wall second (all particles).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub particle_steps_per_second: f64,
     /// Last binding time-step limit.
     pub dt_limit: DtLimit,
     /// Last time step (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub dt: f64,
     /// Final simulated time (s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub t: f64,
 }
 
 /// Result of a run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct RunOutput {
     /// Time-averaged profile.
     pub profile: BinProfile,
@@ -280,10 +291,12 @@ pub struct RunOutput {
     pub history: Vec<HistoryRow>,
     /// Relative discharge trend over the averaging window: slope × window /
     /// mean (-); NaN with fewer than 3 samples.
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub trend: f64,
     /// |trend| < case.verify.steadiness.
     pub steady: bool,
     /// Mean q over the averaging window (m²/s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub q_mean: f64,
     /// Statistics.
     pub stats: RunStats,

@@ -10,9 +10,10 @@ use crate::error::{metric, HarnessError};
 use crate::metrics::{self, BinnedError, Interpolator, MetricError};
 
 /// Metrics of one SPH run against the 1-D reference and the linear law.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct RunMetrics {
     /// E_u = ‖u_sph − u_1d‖/‖u_1d‖ over bins with 0 < z < H − 2h.
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_u: f64,
     /// E_u over the whole water column: bins with 0 < z < H at their mean
     /// particle height; bins whose mean height is at or above H, and empty
@@ -31,26 +32,37 @@ pub struct RunMetrics {
     pub bins_column: usize,
     /// E_u against the 1-D *transient* from the same start at the same
     /// time-averaging window (separates "not yet steady" from "wrong").
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_u_transient: f64,
     /// E_τ of the plane-flux total vs ρgS0(H − z), drag top < z < H − 2h.
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_tau_total: f64,
     /// E_τ of the bin-averaged total stress (model + viscous + resolved).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_tau_bins: f64,
     /// E_τ of the modelled turbulent stress alone.
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_tau_model: f64,
     /// Share of the plane-flux total carried by pressure pairs at mid-depth (-).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub pressure_share_mid: f64,
     /// Mean pressure-pair stress at mid-depth (Pa).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub pressure_stress_mid: f64,
     /// Mean implied numerical viscosity at mid-depth (m²/s).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub nu_numerical_mid: f64,
     /// Mean 1-D eddy viscosity at mid-depth (m²/s), for scale.
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub nu_t_mid: f64,
     /// Mean modelled stress at mid-depth (Pa).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub model_stress_mid: f64,
     /// ⟨q⟩ over the averaging window / q_1d (-).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub q_ratio: f64,
     /// Relative discharge trend over the averaging window (-).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub trend: f64,
     /// |trend| below `verify.steadiness`.
     pub steady: bool,
