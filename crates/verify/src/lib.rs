@@ -23,6 +23,7 @@ pub mod error;
 pub mod figures;
 pub mod measure;
 pub mod metrics;
+pub mod plan;
 pub mod plots;
 pub mod report;
 pub mod schedule;

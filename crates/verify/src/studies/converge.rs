@@ -10,11 +10,12 @@ use physics::Case;
 use serde::Serialize;
 
 use crate::error::{write, HarnessError};
-use crate::measure::{Reference, RunMetrics};
+use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
+use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
 use crate::plots::{self, ConvergencePlot, ConvergenceSeries};
 use crate::report::{markdown_table, Check, Report};
-use crate::schedule::{run_plans, timing, Progress, RunPlan, Scheme};
+use crate::schedule::{run_plans, timing, Progress, Scheme};
 use crate::targets::{converge_checks, CostRow};
 
 /// One row of a refinement study.
@@ -65,7 +66,9 @@ impl ConvergeOutcome {
 
 /// Refinement study: run every scheme at every spacing, write report.md,
 /// summary.json and convergence.svg into `out_dir` (and one directory of
-/// run files per row).
+/// run files per row). The study is [`plan`] → [`run_plans`] →
+/// [`collect`], the path `roughbed plan converge` takes through separate
+/// processes ([`crate::plan`]).
 pub fn converge(
     case: &Case,
     spacings: &[f64],
@@ -75,15 +78,104 @@ pub fn converge(
     threads: Option<usize>,
     progress: &mut Progress,
 ) -> Result<ConvergeOutcome, HarnessError> {
-    let rows = converge_rows(
-        case,
-        spacings,
-        schemes,
-        start_scale,
-        out_dir,
+    let (plan, reference) = plan(case, spacings, schemes, start_scale)?;
+    let runs = run_plans(
+        &plan.run_plans(out_dir, threads),
+        &plan.order,
+        &reference,
         threads,
         progress,
     )?;
+    let labels: Vec<String> = schemes.iter().map(|s| s.label.clone()).collect();
+    collect(case, spacings, &labels, start_scale, out_dir, &runs)
+}
+
+/// The plan of [`converge`]: every scheme at every spacing (scheme by
+/// scheme), the finest spacing first in the execution order, and the 1-D
+/// reference it was planned with.
+pub fn plan(
+    case: &Case,
+    spacings: &[f64],
+    schemes: &[Scheme],
+    start_scale: f64,
+) -> Result<(StudyPlan, Reference), HarnessError> {
+    let spec = ReferenceSpec {
+        case: case.clone(),
+        start_scale,
+        t_min: case.sph.t_end,
+    };
+    let reference = spec.solve()?;
+    let (average_from, t_end) = timing(case, &reference);
+    let mut runs = Vec::new();
+    for scheme in schemes {
+        for &dp in spacings {
+            let mut sets: Vec<String> = scheme.overrides.clone();
+            sets.push(format!("sph.particle_spacing={dp}"));
+            let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
+            runs.push(PlannedRun {
+                label: format!("{} d_p={dp}", scheme.label),
+                case: case.with_overrides(&refs)?,
+                start_scale,
+                average_from,
+                t_end,
+                out_dir: Some(format!("{}-{}", scheme.label, dp * 1000.0)),
+            });
+        }
+    }
+    // finest spacing first: the runs differ in cost by ~8x per halving
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by(|&a, &b| {
+        runs[a]
+            .case
+            .sph
+            .particle_spacing
+            .total_cmp(&runs[b].case.sph.particle_spacing)
+    });
+    let study = Study::Converge {
+        case: case.clone(),
+        spacings: spacings.to_vec(),
+        schemes: schemes.iter().map(|s| s.label.clone()).collect(),
+        start_scale,
+    };
+    Ok((StudyPlan::new(study, spec, runs, order), reference))
+}
+
+/// The rows of a refinement study from its runs in plan order (scheme by
+/// scheme, `spacings` within each).
+pub fn rows(
+    spacings: &[f64],
+    schemes: &[String],
+    runs: &[RunResult],
+) -> Result<Vec<ConvergeRow>, HarnessError> {
+    if runs.len() != spacings.len() * schemes.len() || runs.is_empty() {
+        return Err(HarnessError::NoRuns("converge"));
+    }
+    Ok(runs
+        .iter()
+        .enumerate()
+        .map(|(i, r)| ConvergeRow {
+            scheme: schemes[i / spacings.len()].clone(),
+            dp: r.case.sph.particle_spacing,
+            wall_seconds: r.output.stats.wall_seconds,
+            steps: r.output.stats.total_steps,
+            dt: r.output.stats.t / r.output.stats.total_steps.max(1) as f64,
+            t_end: r.output.stats.t,
+            metrics: r.metrics.clone(),
+        })
+        .collect())
+}
+
+/// The report of [`converge`] from its runs in plan order: writes
+/// report.md, summary.json and convergence.svg into `out_dir`.
+pub fn collect(
+    case: &Case,
+    spacings: &[f64],
+    schemes: &[String],
+    start_scale: f64,
+    out_dir: &Path,
+    runs: &[RunResult],
+) -> Result<ConvergeOutcome, HarnessError> {
+    let rows = rows(spacings, schemes, runs)?;
     let mut report = Report::new(format!("roughbed converge — {}", case.name));
     report.setting("start", format!("{start_scale} × steady 1-D profile"));
     let headers = vec![
@@ -146,8 +238,8 @@ pub fn converge(
         report.check(c);
     }
     let mut series = Vec::new();
-    for s in schemes {
-        let mine: Vec<_> = rows.iter().filter(|r| r.scheme == s.label).collect();
+    for label in schemes {
+        let mine: Vec<_> = rows.iter().filter(|r| &r.scheme == label).collect();
         let dp: Vec<f64> = mine.iter().map(|r| r.dp).collect();
         let eu: Vec<f64> = mine.iter().map(|r| r.metrics.e_u).collect();
         let et: Vec<f64> = mine.iter().map(|r| r.metrics.e_tau_total).collect();
@@ -157,11 +249,11 @@ pub fn converge(
                     .map(|o| o.order)
                     .unwrap_or(f64::NAN);
                 report.metric(
-                    format!("observed order of {what} ({})", s.label),
+                    format!("observed order of {what} ({})", label),
                     format!("{order:.2}"),
                 );
                 let check = Check::condition(
-                    format!("{what} decreases under refinement ({})", s.label),
+                    format!("{what} decreases under refinement ({})", label),
                     metrics::decreasing(e),
                     format!(
                         "{:?}",
@@ -171,7 +263,7 @@ pub fn converge(
                 // the gate: only the case's own (default) scheme must
                 // converge; the others (the paper's plain form above all)
                 // are reported as targets (docs/validation.md §3)
-                report.check(if s.label == "default" {
+                report.check(if label == "default" {
                     check
                 } else {
                     check.target()
@@ -179,12 +271,12 @@ pub fn converge(
             }
         }
         series.push(ConvergenceSeries {
-            label: format!("E_u {}", s.label),
+            label: format!("E_u {}", label),
             dp: dp.clone(),
             err: eu,
         });
         series.push(ConvergenceSeries {
-            label: format!("E_τ {}", s.label),
+            label: format!("E_τ {}", label),
             dp,
             err: et,
         });
@@ -215,62 +307,4 @@ pub fn converge(
         headers,
         table,
     })
-}
-
-/// The runs of a refinement study: every scheme at every spacing (no
-/// report; [`converge`] adds it).
-pub fn converge_rows(
-    case: &Case,
-    spacings: &[f64],
-    schemes: &[Scheme],
-    start_scale: f64,
-    out_dir: &Path,
-    threads: Option<usize>,
-    progress: &mut Progress,
-) -> Result<Vec<ConvergeRow>, HarnessError> {
-    let reference = Reference::new(case, start_scale, case.sph.t_end)?;
-    let (average_from, t_end) = timing(case, &reference);
-    let mut plans = Vec::new();
-    let mut labels = Vec::new();
-    for scheme in schemes {
-        for &dp in spacings {
-            labels.push(scheme.label.clone());
-            let mut sets: Vec<String> = scheme.overrides.clone();
-            sets.push(format!("sph.particle_spacing={dp}"));
-            let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
-            plans.push(RunPlan {
-                label: format!("{} d_p={dp}", scheme.label),
-                case: case.with_overrides(&refs)?,
-                start_scale,
-                average_from,
-                t_end,
-                threads,
-                out_dir: Some(out_dir.join(format!("{}-{}", scheme.label, dp * 1000.0))),
-            });
-        }
-    }
-    // finest spacing first: the runs differ in cost by ~8x per halving
-    let mut order: Vec<usize> = (0..plans.len()).collect();
-    order.sort_by(|&a, &b| {
-        plans[a]
-            .case
-            .sph
-            .particle_spacing
-            .total_cmp(&plans[b].case.sph.particle_spacing)
-    });
-    let runs = run_plans(&plans, &order, &reference, threads, progress)?;
-    let rows = runs
-        .into_iter()
-        .zip(labels)
-        .map(|(r, scheme)| ConvergeRow {
-            scheme,
-            dp: r.case.sph.particle_spacing,
-            wall_seconds: r.output.stats.wall_seconds,
-            steps: r.output.stats.total_steps,
-            dt: r.output.stats.t / r.output.stats.total_steps.max(1) as f64,
-            t_end: r.output.stats.t,
-            metrics: r.metrics,
-        })
-        .collect();
-    Ok(rows)
 }

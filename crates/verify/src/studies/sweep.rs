@@ -10,10 +10,11 @@ use physics::Case;
 use serde::Serialize;
 
 use crate::error::{metric, write, HarnessError};
-use crate::measure::{Reference, RunMetrics};
+use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
+use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
 use crate::report::{markdown_table, Report};
-use crate::schedule::{run_plans, timing, Progress, RunPlan};
+use crate::schedule::{run_plans, timing, Progress};
 
 /// One closure of a [`sweep`].
 #[derive(Debug, Clone, Serialize)]
@@ -38,20 +39,22 @@ pub struct SweepRow {
     pub seconds_sph: Option<f64>,
 }
 
-/// The runs of the closure sweep ([`sweep`] adds the report): mixing
-/// length, SPS with each C_s, laminar; 1-D always, SPH optionally
-/// (`sph_runs`), all against the mixing-length 1-D reference.
-pub fn sweep_rows(
+/// The plan of [`sweep`]: the closures — mixing length, SPS with each C_s,
+/// laminar — each an SPH run with `sph_runs`, all measured against the
+/// mixing-length 1-D reference (returned with the plan).
+pub fn plan(
     case: &Case,
     smagorinsky: &[f64],
     sph_runs: bool,
     start_scale: f64,
-    threads: Option<usize>,
-    progress: &mut Progress,
-) -> Result<Vec<SweepRow>, HarnessError> {
+) -> Result<(StudyPlan, Reference), HarnessError> {
     let ml = case.with_overrides(&["turbulence.model=mixing-length"])?;
-    let reference = Reference::new(&ml, start_scale, ml.sph.t_end)?;
-    let u1 = reference.interpolator()?;
+    let spec = ReferenceSpec {
+        case: ml.clone(),
+        start_scale,
+        t_min: ml.sph.t_end,
+    };
+    let reference = spec.solve()?;
     let (average_from, t_end) = timing(&ml, &reference);
     let mut closures: Vec<(String, Case)> = vec![("mixing length".into(), ml.clone())];
     for &cs in smagorinsky {
@@ -67,11 +70,48 @@ pub fn sweep_rows(
         "laminar".into(),
         case.with_overrides(&["turbulence.model=laminar"])?,
     ));
+    let runs: Vec<PlannedRun> = if sph_runs {
+        closures
+            .iter()
+            .map(|(label, c)| PlannedRun {
+                label: label.clone(),
+                case: c.clone(),
+                start_scale,
+                average_from,
+                t_end,
+                out_dir: None,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let order = (0..runs.len()).collect();
+    let study = Study::Sweep {
+        case: case.clone(),
+        closures,
+        sph: sph_runs,
+        start_scale,
+    };
+    Ok((StudyPlan::new(study, spec, runs, order), reference))
+}
+
+/// The rows of the closure sweep: the 1-D solve of each closure (here, it
+/// takes milliseconds) against the mixing-length reference, with the
+/// metrics of its SPH run in `runs` (one per closure, in order) with `sph_runs`.
+pub fn rows(
+    closures: &[(String, Case)],
+    sph_runs: bool,
+    reference: &Reference,
+    runs: &[RunResult],
+) -> Result<Vec<SweepRow>, HarnessError> {
+    if sph_runs && runs.len() != closures.len() {
+        return Err(HarnessError::NoRuns("sweep"));
+    }
+    let u1 = reference.interpolator()?;
     let mut rows = Vec::new();
-    let mut plans = Vec::new();
-    for (label, c) in closures {
+    for (k, (label, c)) in closures.iter().enumerate() {
         let t = Instant::now();
-        let st = column::solve_steady(&c)?;
+        let st = column::solve_steady(c)?;
         let seconds_1d = t.elapsed().as_secs_f64();
         let p = &st.profile;
         let e = metric(
@@ -82,34 +122,18 @@ pub fn sweep_rows(
             "E_u (1-D, whole column)",
             metrics::column_deviation(&p.z, &p.u, &|z| u1.eval(z), c.flow.depth),
         )?;
-        plans.push(RunPlan {
-            label: label.clone(),
-            case: c,
-            start_scale,
-            average_from,
-            t_end,
-            threads,
-            out_dir: None,
-        });
+        let run = runs.get(k).filter(|_| sph_runs);
         rows.push(SweepRow {
-            closure: label,
+            closure: label.clone(),
             q: st.summary.q,
             u_mean: st.summary.u_mean,
             u_surface: st.summary.u_surface,
             e_u_1d: e.value,
             e_u_1d_column: col.e_u.value,
             seconds_1d,
-            sph: None,
-            seconds_sph: None,
+            sph: run.map(|r| r.metrics.clone()),
+            seconds_sph: run.map(|r| r.output.stats.wall_seconds),
         });
-    }
-    if sph_runs {
-        let order: Vec<usize> = (0..plans.len()).collect();
-        let runs = run_plans(&plans, &order, &reference, threads, progress)?;
-        for (row, r) in rows.iter_mut().zip(runs) {
-            row.seconds_sph = Some(r.output.stats.wall_seconds);
-            row.sph = Some(r.metrics);
-        }
     }
     Ok(rows)
 }
@@ -142,8 +166,10 @@ fn num(v: Option<f64>, p: usize) -> String {
     }
 }
 
-/// Closure benchmarking ([`sweep_rows`]) with its report: writes report.md
-/// and summary.json into `out_dir`.
+/// Closure benchmarking with its report: writes report.md and
+/// summary.json into `out_dir`. The study is [`plan`] → [`run_plans`] →
+/// [`collect`], the path `roughbed plan sweep` takes through separate
+/// processes ([`crate::plan`]).
 pub fn sweep(
     case: &Case,
     smagorinsky: &[f64],
@@ -153,7 +179,31 @@ pub fn sweep(
     threads: Option<usize>,
     progress: &mut Progress,
 ) -> Result<SweepOutcome, HarnessError> {
-    let rows = sweep_rows(case, smagorinsky, sph_runs, start_scale, threads, progress)?;
+    let (plan, reference) = plan(case, smagorinsky, sph_runs, start_scale)?;
+    let Study::Sweep { closures, .. } = &plan.study else {
+        unreachable!("plan() makes a sweep plan")
+    };
+    let runs = run_plans(
+        &plan.run_plans(out_dir, threads),
+        &plan.order,
+        &reference,
+        threads,
+        progress,
+    )?;
+    collect(case, closures, sph_runs, out_dir, &reference, &runs)
+}
+
+/// The report of [`sweep`] from its runs (one per closure with
+/// `sph_runs`): writes report.md and summary.json into `out_dir`.
+pub fn collect(
+    case: &Case,
+    closures: &[(String, Case)],
+    sph_runs: bool,
+    out_dir: &Path,
+    reference: &Reference,
+    runs: &[RunResult],
+) -> Result<SweepOutcome, HarnessError> {
+    let rows = rows(closures, sph_runs, reference, runs)?;
     let headers = vec![
         "closure",
         "q (m²/s)",

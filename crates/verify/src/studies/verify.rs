@@ -4,7 +4,7 @@
 //! time; the gates and targets of [`crate::targets::verify_checks`], the
 //! report, summary.json and the figures (a)–(h).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use physics::Case;
@@ -12,8 +12,9 @@ use physics::Case;
 use crate::error::{write, HarnessError};
 use crate::figures::write_figures;
 use crate::measure::{Reference, RunResult};
+use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
 use crate::report::Report;
-use crate::schedule::{quick_case, run_plans, timing, Progress, RunPlan, PAPER_SCHEME};
+use crate::schedule::{quick_case, run_plans, timing, Progress, PAPER_SCHEME};
 use crate::targets::verify_checks;
 
 /// Options of [`verify`].
@@ -57,59 +58,130 @@ impl VerifyOutcome {
 
 /// The main job (docs/validation.md §1, docs/usage.md §3): 1-D reference, SPH with the mixing-length
 /// closure (default scheme), the paper's plain scheme, and SPS, all for
-/// the same physical time; report and figures in `opts.out_dir`.
+/// the same physical time; report and figures in `opts.out_dir`. The
+/// study is [`plan`] → [`run_plans`] → [`collect`], the path
+/// `roughbed plan verify` takes through separate processes
+/// ([`crate::plan`]).
 pub fn verify(
     case: &Case,
     opts: &VerifyOptions,
     progress: &mut Progress,
 ) -> Result<VerifyOutcome, HarnessError> {
     let t0 = Instant::now();
+    let (plan, reference) = plan(case, opts)?;
+    let Study::Verify { case, .. } = &plan.study else {
+        unreachable!("plan() makes a verify plan")
+    };
+    let runs = run_plans(
+        &plan.run_plans(&opts.out_dir, opts.threads),
+        &plan.order,
+        &reference,
+        opts.threads,
+        progress,
+    )?;
+    let wall_seconds = t0.elapsed().as_secs_f64();
+    collect(
+        case,
+        opts.quick,
+        opts.start_scale,
+        &opts.out_dir,
+        &reference,
+        &runs,
+        Some(wall_seconds),
+    )
+}
+
+/// The plan of [`verify`] (`opts.out_dir` and `opts.threads` are not
+/// used): the `--quick` size applied, the runs (default scheme, paper
+/// scheme, SPS as requested), and the 1-D reference it was planned with.
+pub fn plan(case: &Case, opts: &VerifyOptions) -> Result<(StudyPlan, Reference), HarnessError> {
     let case = if opts.quick {
         quick_case(case)?
     } else {
         case.clone()
     };
-    let reference = Reference::new(&case, opts.start_scale, case.sph.t_end)?;
+    let spec = ReferenceSpec {
+        case: case.clone(),
+        start_scale: opts.start_scale,
+        t_min: case.sph.t_end,
+    };
+    let reference = spec.solve()?;
     let (average_from, t_end) = timing(&case, &reference);
-    let mut plans = vec![RunPlan {
+    let mut runs = vec![PlannedRun {
         label: "mixing length (default scheme)".into(),
         case: case.clone(),
         start_scale: opts.start_scale,
         average_from,
         t_end,
-        threads: opts.threads,
-        out_dir: Some(opts.out_dir.join("sph-default")),
+        out_dir: Some("sph-default".into()),
     }];
     if opts.paper {
-        plans.push(RunPlan {
+        runs.push(PlannedRun {
             label: "mixing length (paper scheme)".into(),
             case: case.with_overrides(PAPER_SCHEME)?,
-            out_dir: Some(opts.out_dir.join("sph-paper")),
-            ..plans[0].clone()
+            out_dir: Some("sph-paper".into()),
+            ..runs[0].clone()
         });
     }
     if opts.sps {
-        plans.push(RunPlan {
+        runs.push(PlannedRun {
             label: "SPS-Smagorinsky (default scheme)".into(),
             case: case.with_overrides(&["turbulence.model=sps"])?,
-            out_dir: Some(opts.out_dir.join("sph-sps")),
-            ..plans[0].clone()
+            out_dir: Some("sph-sps".into()),
+            ..runs[0].clone()
         });
     }
     // the SPS run is the slowest, the paper scheme the fastest: start the
     // SPS run first so that the workers finish together
-    let mut order: Vec<usize> = (0..plans.len()).collect();
-    order.sort_by_key(|&i| match plans[i].case.turbulence.model {
+    let mut order: Vec<usize> = (0..runs.len()).collect();
+    order.sort_by_key(|&i| match runs[i].case.turbulence.model {
         physics::TurbulenceModel::Sps => 0,
         _ => 1 + usize::from(i > 0),
     });
-    let runs = run_plans(&plans, &order, &reference, opts.threads, progress)?;
-    let wall_seconds = t0.elapsed().as_secs_f64();
-    let report = build_report(&case, opts, &reference, &runs, wall_seconds)?;
+    let study = Study::Verify {
+        case,
+        quick: opts.quick,
+        start_scale: opts.start_scale,
+    };
+    Ok((StudyPlan::new(study, spec, runs, order), reference))
+}
+
+/// The report of [`verify`] from its runs (default scheme first): writes
+/// report.md, summary.json and the figures into `out_dir`. `wall_seconds`
+/// is the wall time of an in-process study, `None` when the runs went
+/// separately (the report then gives the sum of their wall times).
+pub fn collect(
+    case: &Case,
+    quick: bool,
+    start_scale: f64,
+    out_dir: &Path,
+    reference: &Reference,
+    runs: &[RunResult],
+    wall_seconds: Option<f64>,
+) -> Result<VerifyOutcome, HarnessError> {
+    if runs.is_empty() {
+        return Err(HarnessError::NoRuns("verify"));
+    }
+    let (wall_seconds, wall_label) = match wall_seconds {
+        Some(w) => (w, "wall time (all runs)"),
+        None => (
+            runs.iter().map(|r| r.output.stats.wall_seconds).sum(),
+            "wall time (sum of the runs, run separately)",
+        ),
+    };
+    let report = build_report(
+        case,
+        quick,
+        start_scale,
+        out_dir,
+        reference,
+        runs,
+        (wall_label, wall_seconds),
+    )?;
     report
-        .write(&opts.out_dir.join("report.md"))
+        .write(&out_dir.join("report.md"))
         .map_err(|e| HarnessError::Io {
-            path: opts.out_dir.join("report.md").display().to_string(),
+            path: out_dir.join("report.md").display().to_string(),
             message: e.to_string(),
         })?;
     let summary = serde_json::json!({
@@ -117,7 +189,7 @@ pub fn verify(
         "passed": report.passed(),
         "failures": report.reasons(),
         "relaxation_time": reference.relaxation_time,
-        "start_scale": opts.start_scale,
+        "start_scale": start_scale,
         "q_1d": reference.steady.summary.q,
         "runs": runs.iter().map(|r| serde_json::json!({
             "label": r.label, "metrics": r.metrics, "stats": r.output.stats,
@@ -126,14 +198,14 @@ pub fn verify(
         "units": super::summary_units(),
     });
     write(
-        &opts.out_dir.join("summary.json"),
+        &out_dir.join("summary.json"),
         &serde_json::to_string_pretty(&summary).expect("serialisable"),
     )?;
     Ok(VerifyOutcome {
         report,
-        runs,
-        reference,
-        case,
+        runs: runs.to_vec(),
+        reference: reference.clone(),
+        case: case.clone(),
         wall_seconds,
     })
 }
@@ -156,10 +228,12 @@ fn sci(v: f64) -> String {
 
 fn build_report(
     case: &Case,
-    opts: &VerifyOptions,
+    quick: bool,
+    start_scale: f64,
+    out_dir: &Path,
     reference: &Reference,
     runs: &[RunResult],
-    wall_seconds: f64,
+    (wall_label, wall_seconds): (&str, f64),
 ) -> Result<Report, HarnessError> {
     let s = &reference.steady.summary;
     let mut r = Report::new(format!("roughbed verify — {}", case.name));
@@ -167,7 +241,7 @@ fn build_report(
     r.setting("case", case.to_string())
         .setting(
             "mode",
-            if opts.quick {
+            if quick {
                 "quick (CI)"
             } else {
                 "full (paper resolution)"
@@ -175,10 +249,7 @@ fn build_report(
         )
         .setting("d_p", format!("{} m", case.sph.particle_spacing))
         .setting("default scheme", case.scheme_summary())
-        .setting(
-            "start",
-            format!("{} × the steady 1-D profile", opts.start_scale),
-        )
+        .setting("start", format!("{start_scale} × the steady 1-D profile"))
         .setting(
             "1-D relaxation time from that start (1 % in q)",
             format!("{:.2} s", reference.relaxation_time),
@@ -197,7 +268,7 @@ fn build_report(
                 s.q, s.u_mean, s.u_surface
             ),
         )
-        .setting("wall time (all runs)", format!("{wall_seconds:.1} s"));
+        .setting(wall_label, format!("{wall_seconds:.1} s"));
     for c in verify_checks(case, &first.metrics) {
         r.check(c);
     }
@@ -284,7 +355,7 @@ fn build_report(
             );
         }
     }
-    let names = write_figures(case, &opts.out_dir, reference, runs)?;
+    let names = write_figures(case, out_dir, reference, runs)?;
     for (file, caption) in names {
         r.image(caption, file);
     }
