@@ -42,6 +42,12 @@ enum Command {
     Converge(commands::converge::Args),
     /// Closure benchmarking: mixing length, SPS with several C_s, laminar.
     Sweep(commands::sweep::Args),
+    /// Write the independent runs of a study (verify, converge, sweep) to a plan file.
+    Plan(commands::plan::Args),
+    /// Run one run of a plan (one task of a batch job array).
+    RunPlan(commands::run_plan::Args),
+    /// The report of a plan whose runs went separately.
+    Collect(commands::collect::Args),
     /// List the bundled cases.
     Cases(commands::cases::Args),
 }
@@ -67,6 +73,9 @@ fn main() {
         Command::Verify(a) => commands::verify::run(a, verbosity),
         Command::Converge(a) => commands::converge::run(a, verbosity),
         Command::Sweep(a) => commands::sweep::run(a, verbosity),
+        Command::Plan(a) => commands::plan::run(a, verbosity),
+        Command::RunPlan(a) => commands::run_plan::run(a, verbosity),
+        Command::Collect(a) => commands::collect::run(a, verbosity),
         Command::Cases(a) => commands::cases::run(a, verbosity),
     };
     if let Err(e) = result {

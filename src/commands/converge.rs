@@ -1,11 +1,12 @@
 //! `roughbed converge`: refinement study (docs/validation.md, docs/usage.md §3.1).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use verify::schedule::Scheme;
+use verify::studies::converge::ConvergeOutcome;
 
 use super::progress::SphBars;
-use super::{out_dir, CaseArgs, InputError, ToleranceFailed, Verbosity};
+use super::{out_dir, CaseArgs, InputError, Verbosity};
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
@@ -21,6 +22,21 @@ Exit status 4 when the errors of the default scheme do not decrease under refine
 (other schemes are reported, not gated).")]
 pub struct Args {
     #[command(flatten)]
+    pub study: Study,
+    /// Output directory (default out/converge-<case>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
+    /// (one per thread; results do not depend on it)
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// What the study runs: the options `roughbed converge` and `roughbed plan
+/// converge` share.
+#[derive(Debug, clap::Args)]
+pub struct Study {
+    #[command(flatten)]
     pub case: CaseArgs,
     /// Particle spacings (m), coarsest first.
     #[arg(long, value_delimiter = ',', default_values_t = vec![0.004, 0.002, 0.001])]
@@ -31,13 +47,40 @@ pub struct Args {
     /// Start scale of the SPH runs (× the steady 1-D profile).
     #[arg(long, default_value_t = 0.85, allow_negative_numbers = true)]
     pub start_scale: f64,
-    /// Output directory (default out/converge-<case>).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
-    /// (one per thread; results do not depend on it)
-    #[arg(long)]
-    pub threads: Option<usize>,
+}
+
+impl Study {
+    /// The checked case and schemes (exit 2 on bad input).
+    pub fn options(&self, v: Verbosity) -> anyhow::Result<(physics::Case, Vec<Scheme>)> {
+        super::check_start_scale(self.start_scale)?;
+        let case = self.case.load_for_sph()?;
+        super::warn_sph_settings(&case, v);
+        if self.spacings.is_empty() || self.spacings.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(InputError(
+                "--spacings: give positive spacings in m, e.g. 0.004,0.002".into(),
+            )
+            .into());
+        }
+        let schemes: Vec<Scheme> = self
+            .schemes
+            .iter()
+            .map(|s| parse_scheme(s))
+            .collect::<Result<_, _>>()?;
+        for s in &schemes {
+            let refs: Vec<&str> = s.overrides.iter().map(String::as_str).collect();
+            case.with_overrides(&refs)?;
+        }
+        Ok((case, schemes))
+    }
+}
+
+/// Print the error table and exit 4 when a gate failed (also `roughbed collect`).
+pub fn report(outcome: &ConvergeOutcome, dir: &Path, v: Verbosity) -> anyhow::Result<()> {
+    if v != Verbosity::Quiet {
+        println!("{}", outcome.table_markdown());
+        println!("report: {}", dir.join("report.md").display());
+    }
+    super::fail_on(&outcome.reasons(), "convergence check(s) failed")
 }
 
 fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
@@ -63,46 +106,18 @@ fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
-    super::check_start_scale(args.start_scale)?;
-    let case = args.case.load_for_sph()?;
-    super::warn_sph_settings(&case, v);
-    if args.spacings.is_empty() || args.spacings.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
-        return Err(
-            InputError("--spacings: give positive spacings in m, e.g. 0.004,0.002".into()).into(),
-        );
-    }
-    let schemes: Vec<Scheme> = args
-        .schemes
-        .iter()
-        .map(|s| parse_scheme(s))
-        .collect::<Result<_, _>>()?;
-    for s in &schemes {
-        let refs: Vec<&str> = s.overrides.iter().map(String::as_str).collect();
-        case.with_overrides(&refs)?;
-    }
+    let (case, schemes) = args.study.options(v)?;
     let dir = out_dir(args.out.as_deref(), "converge", &case)?;
     let mut bars = SphBars::new(v);
     let outcome = verify::studies::converge::converge(
         &case,
-        &args.spacings,
+        &args.study.spacings,
         &schemes,
-        args.start_scale,
+        args.study.start_scale,
         &dir,
         args.threads,
         &mut |l, p| bars.update(l, p),
     )?;
     bars.finish();
-    if v != Verbosity::Quiet {
-        println!("{}", outcome.table_markdown());
-        println!("report: {}", dir.join("report.md").display());
-    }
-    let reasons = outcome.reasons();
-    if reasons.is_empty() {
-        Ok(())
-    } else {
-        for r in &reasons {
-            eprintln!("FAIL: {r}");
-        }
-        Err(ToleranceFailed(format!("{} convergence check(s) failed", reasons.len())).into())
-    }
+    report(&outcome, &dir, v)
 }

@@ -2,10 +2,13 @@
 
 pub mod calibrate;
 pub mod cases;
+pub mod collect;
 pub mod column;
 pub mod converge;
+pub mod plan;
 pub mod progress;
 pub mod rating;
+pub mod run_plan;
 pub mod sph;
 pub mod spinup;
 pub mod sweep;
@@ -61,6 +64,14 @@ pub struct ToleranceFailed(pub String);
 pub fn exit_code(e: &anyhow::Error) -> i32 {
     for cause in e.chain() {
         if cause.is::<physics::CaseError>() || cause.is::<InputError>() {
+            return 2;
+        }
+        // a plan file, index or plan directory that cannot be used is bad
+        // input; a failing run goes on down the chain
+        if cause
+            .downcast_ref::<::verify::plan::PlanError>()
+            .is_some_and(|p| p.is_input())
+        {
             return 2;
         }
         // a refused checkpoint or bad run options are bad input, a failed
@@ -194,6 +205,18 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     }
     physics::io::atomic_write(path, bytes)
         .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Exit 4 (a tolerance failed) with one `FAIL:` line per reason on stderr;
+/// `what` ends the error line ("verification check(s) failed").
+pub fn fail_on(reasons: &[String], what: &str) -> anyhow::Result<()> {
+    if reasons.is_empty() {
+        return Ok(());
+    }
+    for r in reasons {
+        eprintln!("FAIL: {r}");
+    }
+    Err(ToleranceFailed(format!("{} {what}", reasons.len())).into())
 }
 
 /// `--threads N`: at least one worker (omit the option for all cores).

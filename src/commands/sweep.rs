@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use verify::studies::sweep::SweepOutcome;
+
 use super::progress::SphBars;
 use super::{out_dir, CaseArgs, InputError, Verbosity};
 
@@ -14,16 +16,7 @@ use super::{out_dir, CaseArgs, InputError, Verbosity};
 E_u is measured against the mixing-length 1-D reference.")]
 pub struct Args {
     #[command(flatten)]
-    pub case: CaseArgs,
-    /// Smagorinsky constants to try.
-    #[arg(long, value_delimiter = ',', default_values_t = vec![0.1, 0.15, 0.2])]
-    pub smagorinsky: Vec<f64>,
-    /// Also run each closure in SPH (slow).
-    #[arg(long)]
-    pub sph: bool,
-    /// Start scale of the SPH runs.
-    #[arg(long, default_value_t = 0.85, allow_negative_numbers = true)]
-    pub start_scale: f64,
+    pub study: Study,
     /// Output directory (default out/sweep-<case>).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -36,33 +29,66 @@ pub struct Args {
     pub threads: Option<usize>,
 }
 
-pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
-    super::check_threads(args.threads)?;
-    super::check_start_scale(args.start_scale)?;
-    let case = args.case.load()?;
-    if args
-        .smagorinsky
-        .iter()
-        .any(|c| !(c.is_finite() && *c > 0.0 && *c <= 1.0))
-    {
-        return Err(InputError("--smagorinsky: values must satisfy 0 < C_s <= 1".into()).into());
+/// What the study runs: the options `roughbed sweep` and `roughbed plan
+/// sweep` share.
+#[derive(Debug, clap::Args)]
+pub struct Study {
+    #[command(flatten)]
+    pub case: CaseArgs,
+    /// Smagorinsky constants to try.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![0.1, 0.15, 0.2])]
+    pub smagorinsky: Vec<f64>,
+    /// Also run each closure in SPH (slow).
+    #[arg(long)]
+    pub sph: bool,
+    /// Start scale of the SPH runs.
+    #[arg(long, default_value_t = 0.85, allow_negative_numbers = true)]
+    pub start_scale: f64,
+}
+
+impl Study {
+    /// The checked case (exit 2 on bad input).
+    pub fn options(&self) -> anyhow::Result<physics::Case> {
+        super::check_start_scale(self.start_scale)?;
+        let case = self.case.load()?;
+        if self
+            .smagorinsky
+            .iter()
+            .any(|c| !(c.is_finite() && *c > 0.0 && *c <= 1.0))
+        {
+            return Err(
+                InputError("--smagorinsky: values must satisfy 0 < C_s <= 1".into()).into(),
+            );
+        }
+        Ok(case)
     }
-    let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
-    let mut bars = SphBars::new(v);
-    let outcome = verify::studies::sweep::sweep(
-        &case,
-        &args.smagorinsky,
-        args.sph,
-        args.start_scale,
-        &dir,
-        args.threads,
-        &mut |l, p| bars.update(l, p),
-    )?;
-    bars.finish();
-    if args.json {
+}
+
+/// Print the table (as JSON with `json`); the sweep has no gates (also
+/// `roughbed collect`).
+pub fn report(outcome: &SweepOutcome, json: bool, v: Verbosity) -> anyhow::Result<()> {
+    if json {
         println!("{}", serde_json::to_string_pretty(&outcome.rows)?);
     } else if v != Verbosity::Quiet {
         println!("{}", outcome.table_markdown());
     }
     Ok(())
+}
+
+pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    super::check_threads(args.threads)?;
+    let case = args.study.options()?;
+    let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
+    let mut bars = SphBars::new(v);
+    let outcome = verify::studies::sweep::sweep(
+        &case,
+        &args.study.smagorinsky,
+        args.study.sph,
+        args.study.start_scale,
+        &dir,
+        args.threads,
+        &mut |l, p| bars.update(l, p),
+    )?;
+    bars.finish();
+    report(&outcome, args.json, v)
 }

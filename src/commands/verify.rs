@@ -1,9 +1,11 @@
 //! `roughbed verify`: the main job (docs/validation.md §1, docs/usage.md §3).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use verify::studies::verify::{VerifyOptions, VerifyOutcome};
 
 use super::progress::SphBars;
-use super::{out_dir, CaseArgs, ToleranceFailed, Verbosity};
+use super::{out_dir, CaseArgs, Verbosity};
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
@@ -17,13 +19,25 @@ run (profile.csv, planeflux.csv, history.csv, summary.json). Exit status 4
 when a tolerance of [verify] fails, with one line per failure.")]
 pub struct Args {
     #[command(flatten)]
+    pub study: Study,
+    /// Output directory (default out/verify-<case>).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
+    /// (one per thread; results do not depend on it)
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+}
+
+/// What the study runs: the options `roughbed verify` and `roughbed plan
+/// verify` share.
+#[derive(Debug, clap::Args)]
+pub struct Study {
+    #[command(flatten)]
     pub case: CaseArgs,
     /// CI-sized run: d_p = 4 mm.
     #[arg(long)]
     pub quick: bool,
-    /// Output directory (default out/verify-<case>).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
     /// Start the SPH runs from this multiple of the steady 1-D profile.
     #[arg(
         long,
@@ -38,29 +52,34 @@ pub struct Args {
     /// Skip the SPS run.
     #[arg(long)]
     pub no_sps: bool,
-    /// Worker threads (default: all cores), shared by the SPH runs, which go side by side
-    /// (one per thread; results do not depend on it)
-    #[arg(long, value_name = "N")]
-    pub threads: Option<usize>,
 }
 
-pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
-    super::check_threads(args.threads)?;
-    super::check_start_scale(args.start_scale)?;
-    let case = args.case.load_for_sph()?;
-    super::warn_sph_settings(&case, v);
-    let dir = out_dir(args.out.as_deref(), "verify", &case)?;
-    let opts = verify::studies::verify::VerifyOptions {
-        quick: args.quick,
-        start_scale: args.start_scale,
-        out_dir: dir.clone(),
-        threads: args.threads,
-        paper: !args.no_paper,
-        sps: !args.no_sps,
-    };
-    let mut bars = SphBars::new(v);
-    let outcome = verify::studies::verify::verify(&case, &opts, &mut |l, p| bars.update(l, p))?;
-    bars.finish();
+impl Study {
+    /// The checked case and the study's options (exit 2 on bad input);
+    /// `out_dir` is left empty for the caller.
+    pub fn options(
+        &self,
+        v: Verbosity,
+        threads: Option<usize>,
+    ) -> anyhow::Result<(physics::Case, VerifyOptions)> {
+        super::check_start_scale(self.start_scale)?;
+        let case = self.case.load_for_sph()?;
+        super::warn_sph_settings(&case, v);
+        let opts = VerifyOptions {
+            quick: self.quick,
+            start_scale: self.start_scale,
+            out_dir: PathBuf::new(),
+            threads,
+            paper: !self.no_paper,
+            sps: !self.no_sps,
+        };
+        Ok((case, opts))
+    }
+}
+
+/// Print the report up to the figures and exit 4 with one `FAIL:` line
+/// per missed gate (also `roughbed collect`).
+pub fn report(outcome: &VerifyOutcome, dir: &Path, v: Verbosity) -> anyhow::Result<()> {
     if v != Verbosity::Quiet {
         println!(
             "{}",
@@ -74,13 +93,16 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         );
         println!("report: {}", dir.join("report.md").display());
     }
-    let reasons = outcome.reasons();
-    if reasons.is_empty() {
-        Ok(())
-    } else {
-        for r in &reasons {
-            eprintln!("FAIL: {r}");
-        }
-        Err(ToleranceFailed(format!("{} verification check(s) failed", reasons.len())).into())
-    }
+    super::fail_on(&outcome.reasons(), "verification check(s) failed")
+}
+
+pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
+    super::check_threads(args.threads)?;
+    let (case, mut opts) = args.study.options(v, args.threads)?;
+    let dir = out_dir(args.out.as_deref(), "verify", &case)?;
+    opts.out_dir = dir.clone();
+    let mut bars = SphBars::new(v);
+    let outcome = verify::studies::verify::verify(&case, &opts, &mut |l, p| bars.update(l, p))?;
+    bars.finish();
+    report(&outcome, &dir, v)
 }
