@@ -18,15 +18,20 @@ pub struct RunMetrics {
     /// E_u over the whole water column: bins with 0 < z < H at their mean
     /// particle height; bins whose mean height is at or above H, and empty
     /// bins, are left out (docs/validation.md §1, "Whole-column metrics").
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_u_column: f64,
     /// Largest |u_sph − u_1d| / u_1d over the bins of `e_u_column` (-).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub max_deviation: f64,
     /// Height of the bin of `max_deviation` (m).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub max_deviation_z: f64,
     /// (u_sph − u_1d)/u_1d of the topmost bin of `e_u_column`, the one
     /// nearest the surface (signed, -).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub surface_deviation: f64,
     /// Height of that topmost bin (m).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
     pub surface_deviation_z: f64,
     /// Bins used by `e_u_column`.
     pub bins_column: usize,
