@@ -141,8 +141,12 @@ pub type Progress<'a> = dyn FnMut(&str, &sph::Progress) + Send + 'a;
 /// d_p = 4 mm cases one after another on 2 threads each, which scale
 /// poorly). `order` is the execution order: the pool takes the runs first
 /// in, first out, so the slowest run given first starts first and the
-/// workers finish together; the first error in plan order is returned. The
-/// same runs can go to separate processes instead (docs/usage.md §3.2).
+/// workers finish together; the first error in plan order is returned. A
+/// worker that finds nothing left to start hands its threads to the run
+/// started last (the one with the most work left; the run picks them up
+/// between steps, `sph::RunOptions::thread_budget`), so no core idles while
+/// a run is left. The same runs can go to separate processes instead
+/// (docs/usage.md §3.2).
 pub fn run_plans(
     plans: &[RunPlan],
     order: &[usize],
@@ -169,14 +173,28 @@ pub fn run_plans(
     let slots: Vec<std::sync::Mutex<Option<Result<RunResult, HarnessError>>>> =
         plans.iter().map(|_| std::sync::Mutex::new(None)).collect();
     let shared = std::sync::Mutex::new(progress);
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::{Arc, Mutex};
+    let tasks = order.iter().filter(|&&i| i < plans.len()).count();
+    let started = AtomicUsize::new(0);
+    // each run's thread budget, and the runs going (in the order they started)
+    let budgets: Vec<Arc<AtomicUsize>> = plans
+        .iter()
+        .map(|_| Arc::new(AtomicUsize::new(per_run)))
+        .collect();
+    let running = Mutex::new(Vec::<usize>::new());
     pool.scope_fifo(|scope| {
         for &i in order.iter().filter(|&&i| i < plans.len()) {
             let (slots, shared) = (&slots, &shared);
+            let (started, budgets, running) = (&started, &budgets, &running);
             scope.spawn_fifo(move |_| {
+                started.fetch_add(1, Ordering::SeqCst);
+                running.lock().unwrap_or_else(|e| e.into_inner()).push(i);
                 let plan = RunPlan {
                     threads: Some(per_run),
                     ..plans[i].clone()
                 };
+                let budget = budgets[i].clone();
                 // the run goes on its own OS thread, the worker waits for it:
                 // a rayon worker waiting inside `sph::run` (which installs
                 // the run's own pool) would steal and start the next queued
@@ -184,14 +202,30 @@ pub fn run_plans(
                 // once and out of order
                 let r = std::thread::scope(|t| {
                     t.spawn(|| {
-                        cross_check(&plan, reference, &mut |l, p| {
-                            let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
-                            f(l, p)
-                        })
+                        run_one(
+                            &plan,
+                            reference,
+                            &mut |l, p| {
+                                let mut f = shared.lock().unwrap_or_else(|e| e.into_inner());
+                                f(l, p)
+                            },
+                            Some(budget),
+                        )
                     })
                     .join()
                     .unwrap_or_else(|_| Err(HarnessError::Panicked(plan.label.clone())))
                 });
+                let mut run = running.lock().unwrap_or_else(|e| e.into_inner());
+                run.retain(|&j| j != i);
+                if started.load(Ordering::SeqCst) == tasks {
+                    // nothing left to start: this worker's threads go to the
+                    // run that started last
+                    if let Some(&j) = run.last() {
+                        budgets[j]
+                            .fetch_add(budgets[i].load(Ordering::SeqCst).max(1), Ordering::SeqCst);
+                    }
+                }
+                drop(run);
                 *slots[i].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
             });
         }
@@ -213,6 +247,17 @@ pub fn cross_check(
     reference: &Reference,
     progress: &mut Progress,
 ) -> Result<RunResult, HarnessError> {
+    run_one(plan, reference, progress, None)
+}
+
+/// [`cross_check`] with a thread budget the run follows between steps
+/// ([`sph::RunOptions::thread_budget`]; results do not depend on it).
+fn run_one(
+    plan: &RunPlan,
+    reference: &Reference,
+    progress: &mut Progress,
+    thread_budget: Option<std::sync::Arc<std::sync::atomic::AtomicUsize>>,
+) -> Result<RunResult, HarnessError> {
     plan.case.check_sph()?;
     let mut case = plan.case.clone();
     case.sph.average_from = plan.average_from;
@@ -228,6 +273,7 @@ pub fn cross_check(
         init_profile: Some(table),
         t_end: Some(plan.t_end),
         threads: plan.threads,
+        thread_budget,
         ..Default::default()
     };
     let label = plan.label.clone();
