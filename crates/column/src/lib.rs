@@ -54,4 +54,4 @@ pub use steady::{
     Summary,
 };
 pub use system::System;
-pub use unsteady::{spinup, HistoryPoint, Spinup, SpinupOptions, Start};
+pub use unsteady::{spinup, spinup_from, HistoryPoint, Spinup, SpinupOptions, Start};

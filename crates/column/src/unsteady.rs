@@ -189,6 +189,36 @@ struct HistoryCsvRow {
 
 /// Spin-up of the case from `start` to the steady state (docs/column.md).
 pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, ColumnError> {
+    spinup_with(case, start, None, opts)
+}
+
+/// Spin-up of the case from an arbitrary initial profile u0(z) (m/s),
+/// taken at the cell centres: e.g. another closure's steady profile, so
+/// that two closures can be followed from the same start (docs/column.md).
+/// Not for k-ε (its start needs k and ε too).
+pub fn spinup_from(
+    case: &Case,
+    u0: &dyn Fn(f64) -> f64,
+    opts: SpinupOptions,
+) -> Result<Spinup, ColumnError> {
+    if steady::is_keps(case) {
+        return Err(ColumnError::InvalidArgument {
+            name: "turbulence.model",
+            value: f64::NAN,
+            allowed: "a spin-up from a given profile needs an algebraic closure \
+                      (mixing-length, sps, laminar), not k-epsilon"
+                .into(),
+        });
+    }
+    spinup_with(case, Start::Rest, Some(u0), opts)
+}
+
+fn spinup_with(
+    case: &Case,
+    start: Start,
+    u0: Option<&dyn Fn(f64) -> f64>,
+    opts: SpinupOptions,
+) -> Result<Spinup, ColumnError> {
     check(
         "theta",
         opts.theta,
@@ -233,10 +263,18 @@ pub fn spinup(case: &Case, start: Start, opts: SpinupOptions) -> Result<Spinup, 
     let grid = steady.grid.clone();
     let mut sys = System::new(case, grid.clone())?;
     let n = grid.cells();
-    let mut u: Vec<f64> = match start {
-        Start::Rest => vec![0.0; n],
-        Start::Scaled(s) => steady.u_cells.iter().map(|x| s * x).collect(),
+    let mut u: Vec<f64> = match (u0, start) {
+        (Some(f), _) => grid.centres.iter().map(|&z| f(z)).collect(),
+        (None, Start::Rest) => vec![0.0; n],
+        (None, Start::Scaled(s)) => steady.u_cells.iter().map(|x| s * x).collect(),
     };
+    if let Some(a) = u.iter().position(|v| !v.is_finite()) {
+        return Err(ColumnError::InvalidArgument {
+            name: "initial profile",
+            value: u[a],
+            allowed: "finite velocities at every cell centre".into(),
+        });
+    }
     let qs = steady.summary.q;
     let q_of = |u: &[f64]| -> f64 { u.iter().zip(&grid.widths).map(|(a, b)| a * b).sum() };
     let mut history = vec![HistoryPoint {

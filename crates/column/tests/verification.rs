@@ -270,3 +270,52 @@ fn explicit_grid() {
     let s = solve_steady_on(&case, g).unwrap();
     assert_eq!(s.summary.cells, 300);
 }
+
+/// A spin-up from a given profile: started from s × the steady profile of
+/// the same case it is the `Start::Scaled(s)` spin-up (the profile is
+/// interpolated at the cell centres: q agrees to 1e-3 at every recorded
+/// time); started from the mixing-length steady profile, the SPS column
+/// starts with the mixing-length discharge and ends at its own steady one
+/// (the two closures followed from the same start, docs/validation.md §6d).
+/// A non-finite profile and k-ε are refused.
+#[test]
+fn spinup_from_a_profile() {
+    let case = Case::paper();
+    let steady = solve_steady(&case).unwrap();
+    let opts = SpinupOptions::default();
+    let scaled = spinup(&case, Start::Scaled(0.85), opts).unwrap();
+    let from = column::spinup_from(&case, &|z| 0.85 * steady.profile.velocity_at(z), opts).unwrap();
+    assert_eq!(scaled.history.len(), from.history.len());
+    for (a, b) in scaled.history.iter().zip(&from.history) {
+        assert!(
+            (a.q - b.q).abs() <= 1e-3 * a.q,
+            "t = {}: {} vs {}",
+            a.t,
+            a.q,
+            b.q
+        );
+    }
+    let sps = case.with_overrides(&["turbulence.model=sps"]).unwrap();
+    let q_sps = solve_steady(&sps).unwrap().summary.q;
+    let run = column::spinup_from(&sps, &|z| steady.profile.velocity_at(z), opts).unwrap();
+    let q0 = run.history[0].q;
+    assert!(
+        (q0 - steady.summary.q).abs() <= 1e-3 * steady.summary.q,
+        "{q0}"
+    );
+    let q1 = run.history.last().unwrap().q;
+    assert!((q1 - q_sps).abs() <= 0.011 * q_sps, "{q1} vs {q_sps}");
+    assert!(
+        q_sps > 2.0 * steady.summary.q,
+        "SPS at C_s d_p carries little stress"
+    );
+    let bad = column::spinup_from(&case, &|_| f64::NAN, opts);
+    assert!(
+        matches!(bad, Err(ColumnError::InvalidArgument { .. })),
+        "{bad:?}"
+    );
+    let keps = case
+        .with_overrides(&["turbulence.model=k-epsilon"])
+        .unwrap();
+    assert!(column::spinup_from(&keps, &|z| steady.profile.velocity_at(z), opts).is_err());
+}

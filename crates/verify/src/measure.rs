@@ -39,6 +39,13 @@ pub struct RunMetrics {
     /// time-averaging window (separates "not yet steady" from "wrong").
     #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_u_transient: f64,
+    /// E_u against the 1-D transient of the run's *own* closure from the
+    /// same start (the reference's start profile) over the same window:
+    /// the verification of the closure's SPH implementation; equal to
+    /// `e_u_transient` when the run has the reference's closure
+    /// (docs/validation.md §6d).
+    #[serde(deserialize_with = "physics::json::nan_f64")]
+    pub e_u_closure: f64,
     /// E_τ of the plane-flux total vs ρgS0(H − z), drag top < z < H − 2h.
     #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_tau_total: f64,
@@ -107,6 +114,8 @@ pub struct Reference {
     pub start_scale: f64,
     /// Time for the 1-D model to relax to within 1 % in discharge (s).
     pub relaxation_time: f64,
+    /// The closure of the reference case.
+    pub turbulence: physics::case::Turbulence,
 }
 
 impl Reference {
@@ -129,6 +138,7 @@ impl Reference {
             spinup,
             start_scale,
             relaxation_time,
+            turbulence: case.turbulence.clone(),
         })
     }
 
@@ -217,31 +227,52 @@ pub fn measure(
     // The 1-D transient from the same start, averaged over the same window.
     let t_end = out.stats.t;
     let n_avg = 8;
-    let transient: Vec<f64> = {
+    let vs_transient = |spinup: &column::Spinup, what: &'static str| {
         let profiles: Vec<column::Profile> = (0..n_avg)
             .map(|k| {
                 let t = average_from + (k as f64 + 0.5) / n_avg as f64 * (t_end - average_from);
-                reference.spinup.profile_at(t)
+                spinup.profile_at(t)
             })
             .collect();
-        zs.iter()
+        let transient: Vec<f64> = zs
+            .iter()
             .map(|&z| profiles.iter().map(|p| p.velocity_at(z)).sum::<f64>() / n_avg as f64)
-            .collect()
+            .collect();
+        metric(
+            what,
+            metrics::binned_relative_l2(
+                &zs,
+                &pr.u,
+                &|z| {
+                    let i = zs.partition_point(|&x| x < z).min(zs.len() - 1);
+                    transient[i]
+                },
+                0.0,
+                surface_band,
+            ),
+        )
+        .map(|e| e.value)
     };
-    let e_u_transient = metric(
-        "E_u (transient)",
-        metrics::binned_relative_l2(
-            &zs,
-            &pr.u,
-            &|z| {
-                let i = zs.partition_point(|&x| x < z).min(zs.len() - 1);
-                transient[i]
+    let e_u_transient = vs_transient(&reference.spinup, "E_u (transient)")?;
+    // The run's own closure from the same start profile (the reference's
+    // start), when it differs from the reference's: the closure verified
+    // against itself; run at least to the end of the SPH run.
+    let e_u_closure = if case.turbulence == reference.turbulence {
+        e_u_transient
+    } else {
+        let steady = &reference.steady.profile;
+        let s = reference.start_scale;
+        let own = column::spinup_from(
+            case,
+            &|z| s * steady.velocity_at(z),
+            column::SpinupOptions {
+                tolerance: 0.01,
+                t_min: t_end,
+                ..Default::default()
             },
-            0.0,
-            surface_band,
-        ),
-    )?
-    .value;
+        )?;
+        vs_transient(&own, "E_u (own closure, transient)")?
+    };
     let lin = |z: f64| case.linear_shear_stress(z);
     let pf = &out.plane_flux;
     let e_tau_total = metric(
@@ -271,6 +302,7 @@ pub fn measure(
         surface_deviation_z: column.surface_z,
         bins_column: column.e_u.bins,
         e_u_transient,
+        e_u_closure,
         e_tau_total,
         e_tau_bins,
         e_tau_model,

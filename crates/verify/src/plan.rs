@@ -713,14 +713,14 @@ mod tests {
         let metrics: RunMetrics = serde_json::from_str(
             r#"{"e_u": 0.30000000000000004, "e_u_column": null, "max_deviation": 0.25,
                 "max_deviation_z": null, "surface_deviation": -0.5, "surface_deviation_z": 1.0,
-                "bins_column": 4, "e_u_transient": null, "e_tau_total": 1e-5,
+                "bins_column": 4, "e_u_transient": null, "e_u_closure": null, "e_tau_total": 1e-5,
                 "e_tau_bins": 0.0, "e_tau_model": null, "pressure_share_mid": 0.5,
                 "pressure_stress_mid": null, "nu_numerical_mid": null, "nu_t_mid": 1.0,
                 "model_stress_mid": 2.0, "q_ratio": 1.0, "trend": null, "steady": true,
                 "steadiness_judged": false, "bins": 3}"#,
         )
         .unwrap();
-        assert!(metrics.e_u_transient.is_nan());
+        assert!(metrics.e_u_transient.is_nan() && metrics.e_u_closure.is_nan());
         let record = RunRecord {
             format: FORMAT,
             roughbed_version: VERSION.into(),

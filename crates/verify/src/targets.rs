@@ -149,6 +149,27 @@ pub fn verify_checks(case: &Case, m: &RunMetrics) -> Vec<Check> {
     ]
 }
 
+/// Target E_u of an SPH run against the 1-D transient of its own closure
+/// from the same start over the same window (-), docs/validation.md §6d.
+pub const E_U_CLOSURE: f64 = 0.05;
+
+/// The per-closure verification of every run that is not the reference
+/// closure's (the mixing-length runs are gated by [`verify_checks`]):
+/// E_u against its own closure's 1-D transient, reported as a target.
+pub fn closure_checks<'a>(runs: impl IntoIterator<Item = (&'a str, &'a RunMetrics)>) -> Vec<Check> {
+    runs.into_iter()
+        .filter(|(_, m)| m.e_u_closure.to_bits() != m.e_u_transient.to_bits())
+        .map(|(label, m)| {
+            Check::at_most(
+                format!("E_u vs own-closure 1-D transient, {label}"),
+                m.e_u_closure,
+                E_U_CLOSURE,
+            )
+            .target()
+        })
+        .collect()
+}
+
 /// One row of a refinement study as the targets need it.
 #[derive(Debug, Clone, Copy)]
 pub struct CostRow<'a> {
@@ -260,6 +281,7 @@ mod tests {
             surface_deviation_z: 0.0465,
             bins_column: 12,
             e_u_transient: 0.02,
+            e_u_closure: 0.02,
             e_tau_total: 0.01,
             e_tau_bins: 0.1,
             e_tau_model: 0.1,

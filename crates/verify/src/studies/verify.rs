@@ -272,6 +272,9 @@ fn build_report(
     for c in verify_checks(case, &first.metrics) {
         r.check(c);
     }
+    for c in crate::targets::closure_checks(runs.iter().map(|x| (x.label.as_str(), &x.metrics))) {
+        r.check(c);
+    }
     let headers = [
         "run",
         "E_u",
@@ -279,6 +282,7 @@ fn build_report(
         "largest |dev| (at z)",
         "top-bin dev (at z)",
         "E_u vs 1-D transient",
+        "E_u vs own-closure 1-D transient",
         "E_τ plane total",
         "E_τ bins total",
         "E_τ model",
@@ -304,6 +308,7 @@ fn build_report(
                 super::largest_deviation(m),
                 super::top_bin_deviation(m),
                 f4(m.e_u_transient),
+                f4(m.e_u_closure),
                 f4(m.e_tau_total),
                 f4(m.e_tau_bins),
                 f4(m.e_tau_model),
