@@ -214,6 +214,7 @@ pub fn collect(
         "1-D time (ms)",
         "E_u SPH",
         "E_u SPH whole column",
+        "E_u SPH vs own-closure 1-D transient",
         "largest |dev| SPH (at z)",
         "q_SPH/q_1d(ML)",
         "SPH steady",
@@ -232,6 +233,7 @@ pub fn collect(
                 format!("{:.3}", 1e3 * r.seconds_1d),
                 num(r.sph.as_ref().map(|m| m.e_u), 4),
                 num(r.sph.as_ref().map(|m| m.e_u_column), 4),
+                num(r.sph.as_ref().map(|m| m.e_u_closure), 4),
                 r.sph.as_ref().map_or("-".into(), super::largest_deviation),
                 num(r.sph.as_ref().map(|m| m.q_ratio), 4),
                 r.sph.as_ref().map_or("-".into(), |m| {
