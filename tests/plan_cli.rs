@@ -107,26 +107,43 @@ fn svgs(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
+/// Run `study` with `args` in process into `inproc`, and write its plan
+/// with the same args to `plan`; the in-process run's output (its exit
+/// status and FAIL lines are what `collect` must reproduce).
+fn study_and_plan(study: &str, args: &[&str], inproc: &Path, plan: &Path) -> std::process::Output {
+    let out = roughbed()
+        .args(["-q", study])
+        .args(args)
+        .arg("--out")
+        .arg(inproc)
+        .output()
+        .unwrap();
+    let o = roughbed()
+        .args(["-q", "plan", study])
+        .args(args)
+        .arg("--out")
+        .arg(plan)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "plan: {}", stderr(&o));
+    out
+}
+
+/// `roughbed collect plan`.
+fn collect(plan: &Path) -> std::process::Output {
+    roughbed()
+        .args(["-q", "collect"])
+        .arg(plan)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn verify_through_separate_processes_equals_the_in_process_study() {
     let root = tmp("verify");
     let (inproc, planned) = (root.join("in-process"), root.join("planned"));
     let plan = planned.join("plan.json");
-    let study = roughbed()
-        .args(["-q", "verify"])
-        .args(TINY)
-        .arg("--out")
-        .arg(&inproc)
-        .output()
-        .unwrap();
-    let o = roughbed()
-        .args(["-q", "plan", "verify"])
-        .args(TINY)
-        .arg("--out")
-        .arg(&plan)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "plan: {}", stderr(&o));
+    let study = study_and_plan("verify", TINY, &inproc, &plan);
     run_all(&plan, 3);
     for i in 0..3 {
         assert!(planned.join(format!("results/run-{i}.json")).is_file());
@@ -140,11 +157,7 @@ fn verify_through_separate_processes_equals_the_in_process_study() {
             );
         }
     }
-    let collected = roughbed()
-        .args(["-q", "collect"])
-        .arg(&plan)
-        .output()
-        .unwrap();
+    let collected = collect(&plan);
     // same exit status (0, or 4 with the same FAIL lines) as the study
     assert_eq!(collected.status.code(), study.status.code());
     let fail_lines = |o: &std::process::Output| -> Vec<String> {
@@ -179,27 +192,9 @@ fn converge_through_separate_processes_equals_the_in_process_study() {
         "--set",
         "sph.t_end=0.2",
     ];
-    let study = roughbed()
-        .args(["-q", "converge"])
-        .args(args)
-        .arg("--out")
-        .arg(&inproc)
-        .output()
-        .unwrap();
-    let o = roughbed()
-        .args(["-q", "plan", "converge"])
-        .args(args)
-        .arg("--out")
-        .arg(&plan)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "plan: {}", stderr(&o));
+    let study = study_and_plan("converge", &args, &inproc, &plan);
     run_all(&plan, 2);
-    let collected = roughbed()
-        .args(["-q", "collect"])
-        .arg(&plan)
-        .output()
-        .unwrap();
+    let collected = collect(&plan);
     assert_eq!(collected.status.code(), study.status.code());
     let (a, b) = (summary(&inproc), summary(&planned));
     assert_eq!(a["rows"].as_array().map(Vec::len), Some(2));
