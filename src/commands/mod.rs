@@ -132,11 +132,7 @@ impl CaseArgs {
 
 /// The bundled case whose name is `p` (a bare name, no directory or extension).
 fn bundled(p: &Path) -> Option<(&'static str, &'static str)> {
-    let s = p.to_str()?;
-    physics::BUNDLED_CASES
-        .iter()
-        .find(|(name, _)| *name == s)
-        .copied()
+    physics::bundled_case(p.to_str()?)
 }
 
 /// Output directory: `--out DIR` or `out/<command>-<case>`, created if missing.

@@ -38,6 +38,11 @@ pub const BUNDLED_CASES: &[(&str, &str)] = &[
     ),
 ];
 
+/// The bundled case called `name`: its name and TOML text, if there is one.
+pub fn bundled_case(name: &str) -> Option<(&'static str, &'static str)> {
+    BUNDLED_CASES.iter().find(|(n, _)| *n == name).copied()
+}
+
 /// Error in a case definition. The message names location, key, value and
 /// the allowed range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -118,7 +118,7 @@ fn load(
         }
         Some(name) => {
             let path = std::path::Path::new(name);
-            match physics::BUNDLED_CASES.iter().find(|(n, _)| *n == name) {
+            match physics::bundled_case(name) {
                 Some((n, text)) if !path.exists() => {
                     Case::from_toml(text, &format!("bundled case {n}"), &refs)
                 }

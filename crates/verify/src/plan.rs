@@ -620,11 +620,7 @@ mod tests {
     use super::*;
 
     fn laminar() -> Case {
-        let text = physics::BUNDLED_CASES
-            .iter()
-            .find(|(n, _)| *n == "laminar")
-            .expect("bundled laminar case")
-            .1;
+        let (_, text) = physics::bundled_case("laminar").expect("bundled laminar case");
         Case::from_toml(text, "laminar", &[]).unwrap()
     }
 
