@@ -153,12 +153,12 @@ pub fn verify_checks(case: &Case, m: &RunMetrics) -> Vec<Check> {
 /// from the same start over the same window (-), docs/validation.md §6d.
 pub const E_U_CLOSURE: f64 = 0.05;
 
-/// The per-closure verification of every run that is not the reference
-/// closure's (the mixing-length runs are gated by [`verify_checks`]):
-/// E_u against its own closure's 1-D transient, reported as a target.
+/// The per-closure verification of the runs given (label, metrics): those
+/// whose closure is not the reference's (the mixing-length runs are gated by
+/// [`verify_checks`]); E_u against its own closure's 1-D transient, reported
+/// as a target.
 pub fn closure_checks<'a>(runs: impl IntoIterator<Item = (&'a str, &'a RunMetrics)>) -> Vec<Check> {
     runs.into_iter()
-        .filter(|(_, m)| m.e_u_closure.to_bits() != m.e_u_transient.to_bits())
         .map(|(label, m)| {
             Check::at_most(
                 format!("E_u vs own-closure 1-D transient, {label}"),

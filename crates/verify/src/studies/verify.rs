@@ -272,7 +272,11 @@ fn build_report(
     for c in verify_checks(case, &first.metrics) {
         r.check(c);
     }
-    for c in crate::targets::closure_checks(runs.iter().map(|x| (x.label.as_str(), &x.metrics))) {
+    let other_closures = runs
+        .iter()
+        .filter(|x| x.case.turbulence != reference.turbulence)
+        .map(|x| (x.label.as_str(), &x.metrics));
+    for c in crate::targets::closure_checks(other_closures) {
         r.check(c);
     }
     let headers = [
