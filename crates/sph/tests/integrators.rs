@@ -46,8 +46,8 @@ fn flight(integrator: &str) -> (sph::Solver, Case) {
 const T_FLIGHT: f64 = 0.06;
 
 /// Path error (x, z) of the fluid particle after a flight of [`T_FLIGHT`]
-/// (several hundred steps), and the mean time step.
-fn error(integrator: &str) -> (f64, f64, f64) {
+/// (several hundred steps), the mean time step and the time reached.
+fn error(integrator: &str) -> (f64, f64, f64, f64) {
     let (mut s, case) = flight(integrator);
     let mut steps = 0;
     while s.t < T_FLIGHT {
@@ -65,13 +65,13 @@ fn error(integrator: &str) -> (f64, f64, f64) {
     let z = Z0 - 0.5 * g * t * t;
     // the particle stays well inside the periodic domain: no wrap
     assert!(x < case.sph.length);
-    (s.parts.x[a] - x, s.parts.z[a] - z, t / steps as f64)
+    (s.parts.x[a] - x, s.parts.z[a] - z, t / steps as f64, t)
 }
 
 #[test]
 fn mean_velocity_drift_and_predictor_corrector_follow_the_exact_path() {
     for integrator in ["mean-drift", "predictor-corrector"] {
-        let (ex, ez, _) = error(integrator);
+        let (ex, ez, _, _) = error(integrator);
         assert!(
             ex.abs() < 1e-12 && ez.abs() < 1e-12,
             "{integrator}: path off by ({ex:e}, {ez:e}) m"
@@ -81,8 +81,7 @@ fn mean_velocity_drift_and_predictor_corrector_follow_the_exact_path() {
 
 #[test]
 fn symplectic_drift_is_one_step_ahead() {
-    let (ex, ez, dt) = error("symplectic");
-    let t = T_FLIGHT;
+    let (ex, ez, dt, t) = error("symplectic");
     let case = Case::paper();
     let want_z = -0.5 * case.flow.gravity * dt * t;
     let want_x = 0.5 * case.flow.gravity * case.flow.slope * dt * t;
