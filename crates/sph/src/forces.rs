@@ -44,7 +44,7 @@ use rayon::prelude::*;
 
 use crate::kernel::Kernel;
 use crate::neighbours::{Grid, Segment};
-use crate::particles::{Kind, Particles};
+use crate::particles::{par_chunks, Kind, Particles, CHUNK};
 
 /// Physical and numerical parameters resolved from the case.
 #[derive(Debug, Clone, Copy)]
@@ -213,11 +213,21 @@ pub struct Fields {
     /// Height of the lowest fluid particle (m; +∞ if there is none), set by
     /// [`prepare`]: the wall pass and pass B skip what lies below its reach.
     pub lowest_fluid: f64,
-    /// Pass W's sums per wall particle (kept to reuse their memory).
+    /// Pass W's sums per wall particle, in the order of `walls` (kept to
+    /// reuse their memory).
     pub wall_sums: Vec<(f64, f64, f64, f64)>,
+    /// The indices of the wall particles in index order (pass W).
+    pub walls: Vec<u32>,
 }
 
-const MIN_LEN: usize = 256;
+/// Particles per task of the gather passes: small enough that the tasks
+/// balance (the first rows are walls with no work in pass A), large enough
+/// that a task costs far more than its scheduling. Any length gives the same
+/// bits (each particle's sums are its own).
+const PASS_CHUNK: usize = 64;
+
+/// Wall particles per task of the wall pass.
+const WALL_CHUNK: usize = 32;
 
 /// Pair geometry of one block: x_a − x_b, z_a − z_b, r², and F_ab (0
 /// outside the support, for b = a and past the range).
@@ -383,28 +393,35 @@ fn padded(v: &mut Vec<f64>, n: usize, pad: f64) {
 /// Copy the positions and masses into the padded fields (start of an
 /// evaluation). Padding sits far outside every support.
 pub fn prepare(pt: &Particles, f: &mut Fields) {
-    for (dst, src, pad) in [
-        (&mut f.x, &pt.x, 0.0),
-        (&mut f.z, &pt.z, 1e30),
-        (&mut f.mass, &pt.mass, 0.0),
+    let n = pt.len();
+    for (v, pad) in [
+        (&mut f.x, 0.0),
+        (&mut f.z, 1e30),
+        (&mut f.mass, 0.0),
+        (&mut f.fluid, 0.0),
     ] {
-        dst.clear();
-        dst.extend_from_slice(src);
-        dst.extend(std::iter::repeat_n(pad, LANES));
+        padded(v, n, pad);
     }
-    f.fluid.clear();
-    f.fluid.extend(
-        pt.kind
-            .iter()
-            .map(|k| f64::from(u8::from(*k == Kind::Fluid))),
-    );
-    f.fluid.extend(std::iter::repeat_n(0.0, LANES));
-    f.lowest_fluid =
-        pt.z.iter()
-            .zip(&pt.kind)
-            .filter(|(_, k)| **k == Kind::Fluid)
-            .map(|(z, _)| *z)
-            .fold(f64::INFINITY, f64::min);
+    // copied in parallel; the lowest fluid particle of each chunk, then of
+    // the chunks in order
+    let lowest: Vec<f64> = par_chunks([&mut f.x, &mut f.z, &mut f.mass, &mut f.fluid], n, CHUNK)
+        .map(|(lo, [x, z, mass, fluid])| {
+            let hi = lo + x.len();
+            x.copy_from_slice(&pt.x[lo..hi]);
+            z.copy_from_slice(&pt.z[lo..hi]);
+            mass.copy_from_slice(&pt.mass[lo..hi]);
+            let mut low = f64::INFINITY;
+            for (i, fl) in fluid.iter_mut().enumerate() {
+                let is = pt.kind[lo + i] == Kind::Fluid;
+                *fl = f64::from(u8::from(is));
+                if is {
+                    low = low.min(z[i]);
+                }
+            }
+            low
+        })
+        .collect();
+    f.lowest_fluid = lowest.into_iter().fold(f64::INFINITY, f64::min);
     // the Bonet–Lok matrices start as the identity (pass A sets them)
     for (c, v) in f.l.iter_mut().enumerate() {
         padded(v, pt.len(), [1.0, 0.0, 1.0][c]);
@@ -500,56 +517,87 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
     padded(&mut f.rho, n, prm.rho0);
     padded(&mut f.inv_rho, n, 1.0 / prm.rho0);
     // fluid (and DBC walls): EOS pressure and own state; Adami walls: below
-    for a in 0..n {
-        let (p, rho, u, w) = match (pt.kind[a], prm.wall) {
-            (Kind::Fluid, _) => (prm.pressure(pt.rho[a]), pt.rho[a], pt.u[a], pt.w[a]),
-            (Kind::Wall, WallKind::Dbc) => (prm.pressure(pt.rho[a]), pt.rho[a], 0.0, 0.0),
-            (Kind::Wall, WallKind::Adami) => (0.0, prm.rho0, 0.0, 0.0),
-        };
-        f.p[a] = p;
-        f.rho[a] = rho;
-        f.u[a] = u;
-        f.w[a] = w;
-    }
-    if prm.wall == WallKind::Adami {
-        // rows below the lowest fluid particle's hold no fluid: skipped
+    par_chunks([&mut f.p, &mut f.rho, &mut f.u, &mut f.w], n, CHUNK).for_each(
+        |(lo, [p, rho, u, w])| {
+            for i in 0..p.len() {
+                let a = lo + i;
+                (p[i], rho[i], u[i], w[i]) = match (pt.kind[a], prm.wall) {
+                    (Kind::Fluid, _) => (prm.pressure(pt.rho[a]), pt.rho[a], pt.u[a], pt.w[a]),
+                    (Kind::Wall, WallKind::Dbc) => (prm.pressure(pt.rho[a]), pt.rho[a], 0.0, 0.0),
+                    (Kind::Wall, WallKind::Adami) => (0.0, prm.rho0, 0.0, 0.0),
+                };
+            }
+        },
+    );
+    let adami = prm.wall == WallKind::Adami;
+    let mut walls = std::mem::take(&mut f.walls);
+    let mut wall = std::mem::take(&mut f.wall_sums);
+    walls.clear();
+    wall.clear();
+    if adami {
+        // the wall particles in index order, their sums in parallel (the
+        // rows below the lowest fluid particle's hold no fluid: skipped)
+        walls.extend((0..n as u32).filter(|&a| pt.kind[a as usize] == Kind::Wall));
+        wall.resize(walls.len(), (0.0, 0.0, 0.0, 0.0));
         let fluid_row = grid.row(f.lowest_fluid);
-        let mut wall = std::mem::take(&mut f.wall_sums);
-        wall.resize(n, (0.0, 0.0, 0.0, 0.0));
         let fr = &*f;
         fr.check(grid, n);
-        wall.par_iter_mut()
-            .enumerate()
-            .with_min_len(MIN_LEN)
-            .for_each(|(a, o)| {
-                if pt.kind[a] == Kind::Wall {
+        wall.par_chunks_mut(WALL_CHUNK)
+            .zip(walls.par_chunks(WALL_CHUNK))
+            .with_max_len(1)
+            .for_each(|(o, ws)| {
+                for (o, &a) in o.iter_mut().zip(ws) {
+                    let a = a as usize;
                     *o = dispatch!(wall_sums, wall_sums_entry, (k, prm, grid, fr, a, fluid_row));
                 }
             });
-        for (a, &(sw, sp, su, sv)) in wall.iter().enumerate() {
-            if pt.kind[a] == Kind::Wall && sw > 0.0 {
-                let pw = sp / sw;
-                f.p[a] = pw;
-                f.rho[a] = prm.rho0 + pw / (prm.c0 * prm.c0);
-                f.u[a] = -su / sw;
-                f.w[a] = -sv / sw;
+    }
+    // the walls' extrapolated state, then what every particle shows
+    let (walls_r, wall_r) = (&walls, &wall);
+    par_chunks(
+        [
+            &mut f.p,
+            &mut f.rho,
+            &mut f.u,
+            &mut f.w,
+            &mut f.pk,
+            &mut f.inv_rho,
+            &mut f.vol,
+            &mut f.pr,
+        ],
+        n,
+        CHUNK,
+    )
+    .for_each(|(lo, [p, rho, u, w, pk, ir, vol, pr])| {
+        let mut j = walls_r.partition_point(|&a| (a as usize) < lo);
+        for i in 0..p.len() {
+            let a = lo + i;
+            if adami && pt.kind[a] == Kind::Wall {
+                let (sw, sp, su, sv) = wall_r[j];
+                j += 1;
+                if sw > 0.0 {
+                    let pw = sp / sw;
+                    p[i] = pw;
+                    rho[i] = prm.rho0 + pw / (prm.c0 * prm.c0);
+                    u[i] = -su / sw;
+                    w[i] = -sv / sw;
+                }
             }
+            let pv = p[i];
+            let pkv = if split {
+                pv - prm.split * prm.rho0 * prm.g * (prm.depth - pt.z[a])
+            } else {
+                pv
+            };
+            let inv_rho = 1.0 / rho[i];
+            pk[i] = pkv;
+            ir[i] = inv_rho;
+            vol[i] = pt.mass[a] * inv_rho;
+            pr[i] = pkv * inv_rho * inv_rho;
         }
-        f.wall_sums = wall;
-    }
-    for a in 0..n {
-        let p = f.p[a];
-        let pk = if split {
-            p - prm.split * prm.rho0 * prm.g * (prm.depth - pt.z[a])
-        } else {
-            p
-        };
-        let inv_rho = 1.0 / f.rho[a];
-        f.pk[a] = pk;
-        f.inv_rho[a] = inv_rho;
-        f.vol[a] = pt.mass[a] * inv_rho;
-        f.pr[a] = pk * inv_rho * inv_rho;
-    }
+    });
+    f.walls = walls;
+    f.wall_sums = wall;
 }
 
 /// Σ_f W, Σ_f (P_f + ρ_f g (z_f − z_w)) W, Σ_f u_f W, Σ_f w_f W over the
@@ -596,80 +644,92 @@ entries!(wall_sums_entry, wall_sums, (k: K, prm: &Params, grid: &Grid, f: &Field
 /// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
 /// concentration gradients (A.3–A.4), the moment matrix and its inverse
 /// (C.1), and the closure stress (A.5).
+///
+/// One parallel loop over fixed chunks of particles: each particle's sums,
+/// then its L_a, τ_a/ρ_a and τ_a/ρ_a² (its own values only: the same bits
+/// for any thread count and chunk length).
 pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
     let n = pt.len();
+    f.check(grid, n);
+    // the padding of f.l and f.ts was set by `prepare`; the sums read neither
     let mut out = std::mem::take(&mut f.a);
     out.resize(n, PassA::default());
+    let mut stress = std::mem::take(&mut f.stress);
+    stress.resize(n, [0.0; 3]);
+    let mut l = std::mem::take(&mut f.l);
+    let mut ts = std::mem::take(&mut f.ts);
     let fr = &*f;
-    fr.check(grid, n);
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(a, o)| {
-            *o = match pt.kind[a] {
-                Kind::Fluid => match (prm.shifting > 0.0, prm.kgc) {
-                    (false, false) => dispatch!(
-                        continuity,
-                        continuity_entry,
-                        (k, prm, grid, fr, a, Terms::<false, false>)
-                    ),
-                    (false, true) => dispatch!(
-                        continuity,
-                        continuity_entry,
-                        (k, prm, grid, fr, a, Terms::<false, true>)
-                    ),
-                    (true, false) => dispatch!(
-                        continuity,
-                        continuity_entry,
-                        (k, prm, grid, fr, a, Terms::<true, false>)
-                    ),
-                    (true, true) => dispatch!(
-                        continuity,
-                        continuity_entry,
-                        (k, prm, grid, fr, a, Terms::<true, true>)
-                    ),
-                },
-                Kind::Wall if prm.wall == WallKind::Dbc => {
-                    dispatch!(continuity_dbc, continuity_dbc_entry, (k, prm, grid, fr, a))
-                }
-                Kind::Wall => PassA::default(),
-            };
-        });
-    f.a = out;
-    // the padding of f.l and f.ts was set by `prepare`
-    for a in 0..n {
-        let l = if prm.kgc && pt.kind[a] == Kind::Fluid {
-            invert_moment(f.a[a].moment)
-        } else {
-            [1.0, 0.0, 1.0]
-        };
-        for (v, lc) in f.l.iter_mut().zip(l) {
-            v[a] = lc;
-        }
-    }
-    f.stress.resize(n, [0.0; 3]);
     let closure = prm.closure;
-    if matches!(closure, Closure::Laminar) {
-        f.stress.iter_mut().for_each(|s| *s = [0.0; 3]);
-    } else {
-        let fa = &f.a;
-        f.stress
-            .par_iter_mut()
-            .enumerate()
-            .with_min_len(4 * MIN_LEN)
-            .for_each(|(a, s)| {
-                *s = if pt.kind[a] == Kind::Fluid {
-                    closure.stress_per_density(pt.z[a], fa[a].grad)
+    let laminar = matches!(closure, Closure::Laminar);
+    {
+        let [l0, l1, l2] = &mut l;
+        let [t0, t1, t2] = &mut ts;
+        par_chunks(
+            [
+                &mut l0[..],
+                &mut l1[..],
+                &mut l2[..],
+                &mut t0[..],
+                &mut t1[..],
+                &mut t2[..],
+            ],
+            n,
+            PASS_CHUNK,
+        )
+        .zip(out.par_chunks_mut(PASS_CHUNK))
+        .zip(stress.par_chunks_mut(PASS_CHUNK))
+        .for_each(|(((lo, [l0, l1, l2, t0, t1, t2]), o), st)| {
+            for i in 0..o.len() {
+                let a = lo + i;
+                let fluid = pt.kind[a] == Kind::Fluid;
+                o[i] = match pt.kind[a] {
+                    Kind::Fluid => match (prm.shifting > 0.0, prm.kgc) {
+                        (false, false) => dispatch!(
+                            continuity,
+                            continuity_entry,
+                            (k, prm, grid, fr, a, Terms::<false, false>)
+                        ),
+                        (false, true) => dispatch!(
+                            continuity,
+                            continuity_entry,
+                            (k, prm, grid, fr, a, Terms::<false, true>)
+                        ),
+                        (true, false) => dispatch!(
+                            continuity,
+                            continuity_entry,
+                            (k, prm, grid, fr, a, Terms::<true, false>)
+                        ),
+                        (true, true) => dispatch!(
+                            continuity,
+                            continuity_entry,
+                            (k, prm, grid, fr, a, Terms::<true, true>)
+                        ),
+                    },
+                    Kind::Wall if prm.wall == WallKind::Dbc => {
+                        dispatch!(continuity_dbc, continuity_dbc_entry, (k, prm, grid, fr, a))
+                    }
+                    Kind::Wall => PassA::default(),
+                };
+                let lm = if prm.kgc && fluid {
+                    invert_moment(o[i].moment)
+                } else {
+                    [1.0, 0.0, 1.0]
+                };
+                (l0[i], l1[i], l2[i]) = (lm[0], lm[1], lm[2]);
+                st[i] = if fluid && !laminar {
+                    closure.stress_per_density(pt.z[a], o[i].grad)
                 } else {
                     [0.0; 3]
                 };
-            });
+                let ir = fr.inv_rho[a];
+                (t0[i], t1[i], t2[i]) = (st[i][0] * ir, st[i][1] * ir, st[i][2] * ir);
+            }
+        });
     }
-    for a in 0..n {
-        for c in 0..3 {
-            f.ts[c][a] = f.stress[a][c] * f.inv_rho[a];
-        }
-    }
+    f.a = out;
+    f.stress = stress;
+    f.l = l;
+    f.ts = ts;
 }
 
 /// Which optional sums pass A takes: the density and concentration
@@ -996,53 +1056,68 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
     // wall particles whose forward half lies below every fluid particle
     // have no pair to give
     let reach = f.lowest_fluid - grid.support();
-    windows.par_iter_mut().enumerate().for_each(|(st, w)| {
-        let lo = st * sl;
-        let hi = (lo + sl).min(n);
-        let end = grid.forward_end(fr.x[hi - 1], fr.z[hi - 1]).max(hi);
-        w.lo = lo;
-        for v in [&mut w.x, &mut w.z] {
-            v.clear();
-            v.resize(end - lo + LANES, 0.0);
-        }
-        if prm.pg == PressureGradient::Difference {
-            dispatch!(
-                momentum,
-                momentum_entry,
-                (k, prm, Form::<true>, grid, fr, lo, hi, reach, w)
-            );
-        } else {
-            dispatch!(
-                momentum,
-                momentum_entry,
-                (k, prm, Form::<false>, grid, fr, lo, hi, reach, w)
-            );
-        }
-    });
+    windows
+        .par_iter_mut()
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(st, w)| {
+            let lo = st * sl;
+            let hi = (lo + sl).min(n);
+            let end = grid.forward_end(fr.x[hi - 1], fr.z[hi - 1]).max(hi);
+            w.lo = lo;
+            for v in [&mut w.x, &mut w.z] {
+                v.clear();
+                v.resize(end - lo + LANES, 0.0);
+            }
+            if prm.pg == PressureGradient::Difference {
+                dispatch!(
+                    momentum,
+                    momentum_entry,
+                    (k, prm, Form::<true>, grid, fr, lo, hi, reach, w)
+                );
+            } else {
+                dispatch!(
+                    momentum,
+                    momentum_entry,
+                    (k, prm, Form::<false>, grid, fr, lo, hi, reach, w)
+                );
+            }
+        });
+    // Σ f per particle: the windows that hold it, in stripe order; then
+    // the body forces (parallel over fixed chunks of particles, each its own)
     let mut out = std::mem::take(&mut f.acc);
-    out.clear();
     out.resize(n, [0.0; 2]);
-    for w in &windows {
-        let m = (n - w.lo).min(w.x.len());
-        for (i, o) in out[w.lo..w.lo + m].iter_mut().enumerate() {
-            o[0] += w.x[i];
-            o[1] += w.z[i];
-        }
-    }
+    let ws = &windows;
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .with_max_len(1)
+        .for_each(|(c, out)| {
+            let (lo, hi) = (c * CHUNK, c * CHUNK + out.len());
+            out.iter_mut().for_each(|o| *o = [0.0; 2]);
+            for w in ws {
+                // window w holds particles w.lo .. w.lo + w.x.len() (clipped to n)
+                let (a0, a1) = (w.lo.max(lo), (w.lo + w.x.len()).min(hi));
+                for a in a0..a1 {
+                    out[a - lo][0] += w.x[a - w.lo];
+                    out[a - lo][1] += w.z[a - w.lo];
+                }
+            }
+            for (i, o) in out.iter_mut().enumerate() {
+                let a = lo + i;
+                if pt.kind[a] != Kind::Fluid {
+                    *o = [0.0; 2];
+                    continue;
+                }
+                let gz = if split {
+                    prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
+                } else {
+                    -prm.g
+                };
+                o[0] += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
+                o[1] += gz;
+            }
+        });
     f.windows = windows;
-    for (a, o) in out.iter_mut().enumerate() {
-        if pt.kind[a] != Kind::Fluid {
-            *o = [0.0; 2];
-            continue;
-        }
-        let gz = if split {
-            prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
-        } else {
-            -prm.g
-        };
-        o[0] += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
-        o[1] += gz;
-    }
     f.acc = out;
 }
 

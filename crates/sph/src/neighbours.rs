@@ -8,6 +8,8 @@
 //! ([`Grid::stencil`]): no neighbour lists are stored, and the loops read
 //! contiguous memory the compiler vectorises (docs/performance.md).
 
+use rayon::prelude::*;
+
 /// The column runs (first, last, x shift) of one column's stencil.
 type Runs = [(usize, usize, f64); 2 * REACH + 1];
 
@@ -32,6 +34,8 @@ pub struct Grid {
     /// Particle indices sorted by cell (stable: index order within a cell).
     pub sorted: Vec<u32>,
     cell_of: Vec<u32>,
+    /// Scratch of the scatter in [`Grid::build`].
+    next: Vec<u32>,
     /// Neighbouring columns of each column with the x shift that maps
     /// their particles next to it (deduplicated, shift NaN = use the
     /// minimum image, when there are too few columns).
@@ -202,6 +206,7 @@ impl Grid {
             cell_start: vec![0; ncx * ncz + 1],
             sorted: Vec::new(),
             cell_of: Vec::new(),
+            next: Vec::new(),
             cols,
             runs,
             identity: false,
@@ -211,36 +216,62 @@ impl Grid {
     #[inline(always)]
     fn cell_coords(&self, x: f64, z: f64) -> (usize, usize) {
         let ix = ((x / self.cell_w) as isize).clamp(0, self.ncx as isize - 1) as usize;
-        let iz = (((z - self.z0) / self.cell_h).floor() as isize).clamp(0, self.ncz as isize - 1)
-            as usize;
+        // truncation, not floor: the two differ only below 0, which the
+        // clamp maps to row 0 either way (and floor is a call without SSE4.1)
+        let iz = (((z - self.z0) / self.cell_h) as isize).clamp(0, self.ncz as isize - 1) as usize;
         (ix, iz)
     }
 
-    /// Counting sort of the particles by cell (O(N)).
+    /// Counting sort of the particles by cell (O(N)): the cells of the
+    /// particles in parallel (fixed chunks), then the count and the stable
+    /// scatter (skipped when the cells are already in order, the sorted
+    /// order then being the identity). The result is the unique stable
+    /// order, whatever the threads.
     pub fn build(&mut self, x: &[f64], z: &[f64]) {
         let n = x.len();
         let mut cell_of = std::mem::take(&mut self.cell_of);
-        cell_of.clear();
-        cell_of.extend((0..n).map(|i| {
-            let (ix, iz) = self.cell_coords(x[i], z[i]);
-            (iz * self.ncx + ix) as u32
-        }));
-        self.cell_of = cell_of;
+        cell_of.resize(n, 0);
+        let len = 4 * crate::particles::CHUNK;
+        let g = &*self;
+        // per chunk: are its cells non-decreasing?
+        let ordered: Vec<bool> = cell_of
+            .par_chunks_mut(len)
+            .enumerate()
+            .map(|(c, out)| {
+                let lo = c * len;
+                for (i, o) in out.iter_mut().enumerate() {
+                    let (ix, iz) = g.cell_coords(x[lo + i], z[lo + i]);
+                    *o = (iz * g.ncx + ix) as u32;
+                }
+                out.windows(2).all(|w| w[0] <= w[1])
+            })
+            .collect();
+        self.identity = ordered.iter().all(|&o| o)
+            && (len..n).step_by(len).all(|i| cell_of[i - 1] <= cell_of[i]);
         self.cell_start.iter_mut().for_each(|c| *c = 0);
-        for &c in &self.cell_of {
+        for &c in &cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
         for c in 0..self.ncx * self.ncz {
             self.cell_start[c + 1] += self.cell_start[c];
         }
         self.sorted.resize(n, 0);
-        let mut next = self.cell_start.clone();
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let k = &mut next[c as usize];
-            self.sorted[*k as usize] = i as u32;
-            *k += 1;
+        if self.identity {
+            for (i, s) in self.sorted.iter_mut().enumerate() {
+                *s = i as u32;
+            }
+        } else {
+            let mut next = std::mem::take(&mut self.next);
+            next.clear();
+            next.extend_from_slice(&self.cell_start);
+            for (i, &c) in cell_of.iter().enumerate() {
+                let k = &mut next[c as usize];
+                self.sorted[*k as usize] = i as u32;
+                *k += 1;
+            }
+            self.next = next;
         }
-        self.identity = self.sorted.iter().enumerate().all(|(i, &s)| i as u32 == s);
+        self.cell_of = cell_of;
     }
 
     /// The grid after the particles were permuted into its sorted order:

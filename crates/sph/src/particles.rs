@@ -4,6 +4,7 @@
 //! [`Particles::permute`] reorders every array at once (cell sort).
 
 use physics::Case;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Particle kind.
@@ -146,18 +147,28 @@ impl Particles {
         (p, lat)
     }
 
-    /// Reorder every array: new index i holds old index `order[i]` (see [`apply`]).
+    /// Reorder every array: new index i holds old index `order[i]` (see
+    /// [`apply`]); the arrays are gathered in parallel, one task each (a
+    /// gather: the same values whatever the threads).
     pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
-        apply(&mut self.x, order, scratch);
-        apply(&mut self.z, order, scratch);
-        apply(&mut self.u, order, scratch);
-        apply(&mut self.w, order, scratch);
-        apply(&mut self.rho, order, scratch);
-        apply(&mut self.mass, order, scratch);
-        let mut tk = Vec::with_capacity(order.len());
-        apply(&mut self.kind, order, &mut tk);
-        let mut ti = Vec::with_capacity(order.len());
-        apply(&mut self.id, order, &mut ti);
+        let Particles {
+            x,
+            z,
+            u,
+            w,
+            rho,
+            mass,
+            kind,
+            id,
+        } = self;
+        rayon::scope(|s| {
+            for v in [z, u, w, rho, mass] {
+                s.spawn(move |_| apply(v, order, &mut Vec::new()));
+            }
+            s.spawn(|_| apply(kind, order, &mut Vec::new()));
+            s.spawn(|_| apply(id, order, &mut Vec::new()));
+            apply(x, order, scratch);
+        });
     }
 
     /// Indices sorted by permanent id (for output).
@@ -168,6 +179,33 @@ impl Particles {
         }
         idx
     }
+}
+
+/// Particles per chunk of the parallel per-particle loops ([`par_chunks`]).
+pub const CHUNK: usize = 256;
+
+/// The first `n` entries of each slice of `vs` cut into the same chunks of
+/// `len` entries, as a parallel iterator of (index of the chunk's first
+/// entry, the chunks), one chunk per task. The chunks are fixed by `n` and
+/// `len`, never by the thread count; the loops that use this compute each
+/// particle's values from that particle's inputs alone (or take maxima), so
+/// their results are the same bits for any thread count and any chunking.
+pub fn par_chunks<T: Send, const K: usize>(
+    vs: [&mut [T]; K],
+    n: usize,
+    len: usize,
+) -> impl IndexedParallelIterator<Item = (usize, [&mut [T]; K])> {
+    let mut its = vs.map(|v| v[..n].chunks_mut(len));
+    (0..n.div_ceil(len))
+        .map(|c| {
+            (
+                c * len,
+                its.each_mut().map(|it| it.next().expect("a chunk")),
+            )
+        })
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .with_max_len(1)
 }
 
 /// Reorder one array: new index i holds old index `order[i]` (`tmp` is

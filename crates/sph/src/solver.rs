@@ -33,6 +33,7 @@
 //! they reuse its fields.
 
 use physics::{Case, Integrator, KernelKind, PressureGradient};
+use rayon::prelude::*;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -41,7 +42,7 @@ use crate::averaging::{BinAccumulator, PlaneAccumulator, Sample, WindowAccumulat
 use crate::forces::{self, Fields, Params};
 use crate::kernel::{CubicSpline, Kernel, WendlandC2};
 use crate::neighbours::Grid;
-use crate::particles::{self, Kind, Lattice, Particles};
+use crate::particles::{self, par_chunks, Kind, Lattice, Particles, CHUNK};
 use crate::timestep::{self, DtLimit};
 
 /// Solver state (everything a checkpoint must hold is in `parts`, `t`,
@@ -176,10 +177,17 @@ impl Solver {
         if !self.grid.is_identity() {
             self.order.clear();
             self.order.extend_from_slice(&self.grid.sorted);
-            self.parts.permute(&self.order, &mut self.scratch);
-            for v in self.saved.iter_mut().take(keep) {
-                particles::apply(v, &self.order, &mut self.scratch);
-            }
+            let (parts, order, scratch) = (&mut self.parts, &self.order, &mut self.scratch);
+            rayon::join(
+                || parts.permute(order, scratch),
+                || {
+                    rayon::scope(|s| {
+                        for v in self.saved.iter_mut().take(keep) {
+                            s.spawn(move |_| particles::apply(v, order, &mut Vec::new()));
+                        }
+                    })
+                },
+            );
             self.grid.permuted();
         }
         debug_assert!(self.grid.is_identity());
@@ -195,10 +203,12 @@ impl Solver {
     /// Sort the particles into cell order and evaluate every field for the
     /// current positions.
     pub fn evaluate(&mut self) {
-        self.sort(0);
-        self.in_pool(|s| match s.kernel {
-            KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
-            KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
+        self.in_pool(|s| {
+            s.sort(0);
+            match s.kernel {
+                KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
+                KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
+            }
         });
     }
 
@@ -236,10 +246,12 @@ impl Solver {
     /// pass B once; dt was chosen at the end of the previous step (on the
     /// first step of a run, from a full evaluation of φ^0).
     fn step_symplectic(&mut self, sample: &mut dyn FnMut(&Solver)) {
-        self.sort(0);
-        self.in_pool(|s| match s.kernel {
-            KernelKind::Cubic => s.rates_k(CubicSpline::new(s.prm.h)),
-            KernelKind::Wendland => s.rates_k(WendlandC2::new(s.prm.h)),
+        self.in_pool(|s| {
+            s.sort(0);
+            match s.kernel {
+                KernelKind::Cubic => s.rates_k(CubicSpline::new(s.prm.h)),
+                KernelKind::Wendland => s.rates_k(WendlandC2::new(s.prm.h)),
+            }
         });
         sample(self);
         self.in_pool(|s| match s.kernel {
@@ -269,12 +281,15 @@ impl Solver {
         let dbc = self.prm.wall == physics::WallKind::Dbc;
         {
             let p = &mut self.parts;
-            let fa = &self.fields.a;
-            for ((rho, kind), ra) in p.rho.iter_mut().zip(&p.kind).zip(fa) {
-                if *kind == Kind::Fluid || dbc {
-                    *rho += dt * ra.drho;
+            let (fa, kind) = (&self.fields.a, &p.kind);
+            let n = p.rho.len();
+            par_chunks([&mut p.rho], n, CHUNK).for_each(|(lo, [rho])| {
+                for (i, r) in rho.iter_mut().enumerate() {
+                    if kind[lo + i] == Kind::Fluid || dbc {
+                        *r += dt * fa[lo + i].drho;
+                    }
                 }
-            }
+            });
         }
         let t4 = Instant::now();
         // the new pressure, seen through the same neighbourhoods
@@ -292,16 +307,23 @@ impl Solver {
         };
         {
             let p = &mut self.parts;
-            let acc = &self.fields.acc;
-            for (a, ac) in acc.iter().enumerate().take(p.len()) {
-                if p.kind[a] == Kind::Fluid {
-                    // x^{n+1} = x^n + dt (u^n + θ dt a^n)
-                    p.x[a] = (p.x[a] + dt * (p.u[a] + theta * dt * ac[0])).rem_euclid(l);
-                    p.z[a] += dt * (p.w[a] + theta * dt * ac[1]);
-                    p.u[a] += dt * ac[0];
-                    p.w[a] += dt * ac[1];
-                }
-            }
+            let (acc, kind) = (&self.fields.acc, &p.kind);
+            let n = p.len();
+            par_chunks([&mut p.x, &mut p.z, &mut p.u, &mut p.w], n, CHUNK).for_each(
+                |(lo, [x, z, u, w])| {
+                    for i in 0..x.len() {
+                        let a = lo + i;
+                        if kind[a] == Kind::Fluid {
+                            let ac = acc[a];
+                            // x^{n+1} = x^n + dt (u^n + θ dt a^n)
+                            x[i] = wrap(x[i] + dt * (u[i] + theta * dt * ac[0]), l);
+                            z[i] += dt * (w[i] + theta * dt * ac[1]);
+                            u[i] += dt * ac[0];
+                            w[i] += dt * ac[1];
+                        }
+                    }
+                },
+            );
         }
         if self.prm.shifting > 0.0 {
             self.shift(dt);
@@ -318,44 +340,55 @@ impl Solver {
         self.evaluate();
         let t1 = Instant::now();
         sample(self);
-        let (dt, limit) = timestep::dt(&self.prm, &self.parts, &self.fields);
-        self.dt = dt;
-        self.limit = limit;
-        let n = self.parts.len();
-        let p = &mut self.parts;
-        for (s, v) in self.saved.iter_mut().zip([&p.x, &p.z, &p.u, &p.w, &p.rho]) {
-            s.clear();
-            s.extend_from_slice(v);
-        }
-        let half = 0.5 * dt;
-        let l = self.prm.length;
-        // predictor
-        self.advance(half, false);
+        self.in_pool(|s| {
+            let (dt, limit) = timestep::dt(&s.prm, &s.parts, &s.fields);
+            s.dt = dt;
+            s.limit = limit;
+            let p = &mut s.parts;
+            for (sv, v) in s.saved.iter_mut().zip([&p.x, &p.z, &p.u, &p.w, &p.rho]) {
+                sv.clear();
+                sv.extend_from_slice(v);
+            }
+            // predictor
+            s.advance(0.5 * dt, false);
+        });
         self.timings.update += t1.elapsed().as_secs_f64();
         // re-sort for the corrector's evaluation (φ^n moves along)
-        self.sort(5);
-        self.in_pool(|s| match s.kernel {
-            KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
-            KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
+        self.in_pool(|s| {
+            s.sort(5);
+            match s.kernel {
+                KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
+                KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
+            }
         });
         let t2 = Instant::now();
-        // corrector, then φ^{n+1} = 2 φ^{n+½} − φ^n
-        self.advance(half, true);
-        let p = &mut self.parts;
-        let [x0, z0, u0, w0, r0] = &self.saved;
-        for a in 0..n {
-            if p.kind[a] == Kind::Fluid {
-                p.x[a] = (2.0 * p.x[a] - x0[a]).rem_euclid(l);
-                p.z[a] = 2.0 * p.z[a] - z0[a];
-                p.u[a] = 2.0 * p.u[a] - u0[a];
-                p.w[a] = 2.0 * p.w[a] - w0[a];
+        self.in_pool(|s| {
+            let dt = s.dt;
+            // corrector, then φ^{n+1} = 2 φ^{n+½} − φ^n
+            s.advance(0.5 * dt, true);
+            let n = s.parts.len();
+            let l = s.prm.length;
+            let p = &mut s.parts;
+            let [x0, z0, u0, w0, r0] = &s.saved;
+            let kind = &p.kind;
+            let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
+            par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
+                for i in 0..x.len() {
+                    let a = lo + i;
+                    if kind[a] == Kind::Fluid {
+                        x[i] = wrap(2.0 * x[i] - x0[a], l);
+                        z[i] = 2.0 * z[i] - z0[a];
+                        u[i] = 2.0 * u[i] - u0[a];
+                        w[i] = 2.0 * w[i] - w0[a];
+                    }
+                    rho[i] = 2.0 * rho[i] - r0[a];
+                }
+            });
+            if s.prm.shifting > 0.0 {
+                s.shift(dt);
             }
-            p.rho[a] = 2.0 * p.rho[a] - r0[a];
-        }
-        if self.prm.shifting > 0.0 {
-            self.shift(dt);
-        }
-        self.t += dt;
+        });
+        self.t += self.dt;
         self.step += 1;
         self.timings.update += t2.elapsed().as_secs_f64();
     }
@@ -368,26 +401,32 @@ impl Solver {
         let [x0, z0, u0, w0, r0] = &self.saved;
         let l = self.prm.length;
         let dbc = self.prm.wall == physics::WallKind::Dbc;
-        for a in 0..p.len() {
-            match p.kind[a] {
-                Kind::Fluid => {
-                    let (uv, wv) = if corrector {
-                        (p.u[a], p.w[a])
-                    } else {
-                        (u0[a], w0[a])
-                    };
-                    // the corrector leaves x unwrapped: 2x − x0 is wrapped after it
-                    let x = x0[a] + tau * uv;
-                    p.x[a] = if corrector { x } else { x.rem_euclid(l) };
-                    p.z[a] = z0[a] + tau * wv;
-                    p.u[a] = u0[a] + tau * f.acc[a][0];
-                    p.w[a] = w0[a] + tau * f.acc[a][1];
-                    p.rho[a] = r0[a] + tau * f.a[a].drho;
+        let n = p.len();
+        let kind = &p.kind;
+        let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
+        par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
+            for i in 0..x.len() {
+                let a = lo + i;
+                match kind[a] {
+                    Kind::Fluid => {
+                        let (uv, wv) = if corrector {
+                            (u[i], w[i])
+                        } else {
+                            (u0[a], w0[a])
+                        };
+                        // the corrector leaves x unwrapped: 2x − x0 is wrapped after it
+                        let xn = x0[a] + tau * uv;
+                        x[i] = if corrector { xn } else { wrap(xn, l) };
+                        z[i] = z0[a] + tau * wv;
+                        u[i] = u0[a] + tau * f.acc[a][0];
+                        w[i] = w0[a] + tau * f.acc[a][1];
+                        rho[i] = r0[a] + tau * f.a[a].drho;
+                    }
+                    Kind::Wall if dbc => rho[i] = r0[a] + tau * f.a[a].drho,
+                    Kind::Wall => {}
                 }
-                Kind::Wall if dbc => p.rho[a] = r0[a] + tau * f.a[a].drho,
-                Kind::Wall => {}
             }
-        }
+        });
     }
 
     /// Fickian shifting δr_a = −A h |u_a| dt ∇C_a (Skillen et al. 2013 /
@@ -398,35 +437,51 @@ impl Solver {
         let p = &mut self.parts;
         let f = &self.fields;
         let prm = &self.prm;
-        let mut ztop = f64::MIN;
-        for a in 0..p.len() {
-            if p.kind[a] == Kind::Fluid {
-                ztop = ztop.max(p.z[a]);
-            }
-        }
+        let n = p.len();
+        let kind = &p.kind;
+        // the top fluid particle (a maximum: the same whatever the order)
+        let ztop = p.z[..n]
+            .par_chunks(CHUNK)
+            .enumerate()
+            .map(|(c, z)| {
+                let mut top = f64::MIN;
+                for (i, &zi) in z.iter().enumerate() {
+                    if kind[c * CHUNK + i] == Kind::Fluid {
+                        top = top.max(zi);
+                    }
+                }
+                top
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .fold(f64::MIN, f64::max);
         let band = ztop - 2.0 * prm.h;
         let dmax = 0.1 * prm.dp;
-        for a in 0..p.len() {
-            if p.kind[a] != Kind::Fluid {
-                continue;
+        let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
+        par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
+            for i in 0..x.len() {
+                let a = lo + i;
+                if kind[a] != Kind::Fluid {
+                    continue;
+                }
+                let speed = (u[i] * u[i] + w[i] * w[i]).sqrt();
+                let c = -prm.shifting * prm.h * speed * dt;
+                let fa = &f.a[a];
+                let mut sx = c * fa.grad_c[0];
+                let mut sz = if z[i] > band { 0.0 } else { c * fa.grad_c[1] };
+                let m = (sx * sx + sz * sz).sqrt();
+                if m > dmax {
+                    sx *= dmax / m;
+                    sz *= dmax / m;
+                }
+                let g = fa.grad;
+                x[i] = wrap(x[i] + sx, prm.length);
+                z[i] += sz;
+                u[i] += sx * g[0] + sz * g[1];
+                w[i] += sx * g[2] + sz * g[3];
+                rho[i] += sx * fa.grad_rho[0] + sz * fa.grad_rho[1];
             }
-            let speed = (p.u[a] * p.u[a] + p.w[a] * p.w[a]).sqrt();
-            let c = -prm.shifting * prm.h * speed * dt;
-            let fa = &f.a[a];
-            let mut sx = c * fa.grad_c[0];
-            let mut sz = if p.z[a] > band { 0.0 } else { c * fa.grad_c[1] };
-            let m = (sx * sx + sz * sz).sqrt();
-            if m > dmax {
-                sx *= dmax / m;
-                sz *= dmax / m;
-            }
-            let g = fa.grad;
-            p.x[a] = (p.x[a] + sx).rem_euclid(prm.length);
-            p.z[a] += sz;
-            p.u[a] += sx * g[0] + sz * g[1];
-            p.w[a] += sx * g[2] + sz * g[3];
-            p.rho[a] += sx * fa.grad_rho[0] + sz * fa.grad_rho[1];
-        }
+        });
     }
 
     /// q, kinetic energy, max |u|, density spread of the current state.
@@ -545,5 +600,15 @@ impl Solver {
     /// Is this a pressure scheme that is blind to the hydrostatic pressure?
     pub fn split(&self) -> bool {
         self.prm.pg == PressureGradient::HydrostaticSplit
+    }
+}
+
+/// x.rem_euclid(l) (the same bits), without its call for x already in [0, l).
+#[inline(always)]
+fn wrap(x: f64, l: f64) -> f64 {
+    if (0.0..l).contains(&x) {
+        x
+    } else {
+        x.rem_euclid(l)
     }
 }

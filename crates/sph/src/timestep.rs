@@ -10,7 +10,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::forces::{Fields, Params};
-use crate::particles::{Kind, Particles};
+use crate::particles::{Kind, Particles, CHUNK};
+use rayon::prelude::*;
 
 /// Which limit bound the step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -34,22 +35,36 @@ impl std::fmt::Display for DtLimit {
     }
 }
 
-/// The three limits (s).
+/// The three limits (s). The maxima are taken in parallel over fixed
+/// chunks, then over the chunks in order: the same bits for any thread
+/// count (and the same as one loop: a maximum of values ≥ +0 does not
+/// depend on the order).
 pub fn limits(prm: &Params, p: &Particles, f: &Fields) -> [f64; 3] {
-    let (mut umax, mut amax, mut nut): (f64, f64, f64) = (0.0, 0.0, 0.0);
-    for a in 0..p.len() {
-        if p.kind[a] != Kind::Fluid {
-            continue;
-        }
-        umax = umax.max((p.u[a] * p.u[a] + p.w[a] * p.w[a]).sqrt());
-        let ac = f.acc[a];
-        amax = amax.max((ac[0] * ac[0] + ac[1] * ac[1]).sqrt());
-        let g = f.a[a].grad;
-        let sxz = 0.5 * (g[1] + g[2]);
-        let s = (2.0 * (g[0] * g[0] + g[3] * g[3] + 2.0 * sxz * sxz)).sqrt();
-        let l = prm.closure.length(p.z[a]);
-        nut = nut.max(l * l * s);
-    }
+    let n = p.len();
+    let max3 = |a: [f64; 3], b: [f64; 3]| [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])];
+    let [umax, amax, nut] = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|c| {
+            let mut m = [0.0f64; 3];
+            for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                if p.kind[a] != Kind::Fluid {
+                    continue;
+                }
+                m[0] = m[0].max((p.u[a] * p.u[a] + p.w[a] * p.w[a]).sqrt());
+                let ac = f.acc[a];
+                m[1] = m[1].max((ac[0] * ac[0] + ac[1] * ac[1]).sqrt());
+                let g = f.a[a].grad;
+                let sxz = 0.5 * (g[1] + g[2]);
+                let s = (2.0 * (g[0] * g[0] + g[3] * g[3] + 2.0 * sxz * sxz)).sqrt();
+                let l = prm.closure.length(p.z[a]);
+                m[2] = m[2].max(l * l * s);
+            }
+            m
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .fold([0.0; 3], max3);
     let h = prm.h;
     [
         prm.cfl * h / (prm.c0 + umax),
