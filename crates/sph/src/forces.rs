@@ -210,6 +210,11 @@ pub struct Fields {
     pub acc: Vec<[f64; 2]>,
     /// Pass B's per-stripe sums (kept to reuse their memory).
     pub windows: Vec<Window>,
+    /// Pass B's stripe bounds ([`stripes`]).
+    pub stripes: Vec<usize>,
+    /// Pass B's running work estimate per cell row ([`stripes`]; kept to reuse
+    /// its memory).
+    pub stripe_work: Vec<u64>,
     /// Height of the lowest fluid particle (m; +∞ if there is none), set by
     /// [`prepare`]: the wall pass and pass B skip what lies below its reach.
     pub lowest_fluid: f64,
@@ -1020,12 +1025,90 @@ fn pair_terms<S: Lanes>(
     ]
 }
 
-/// Stripe length of pass B: the particles are cut into stripes of
-/// consecutive indices, fixed by the particle count alone (never by the
-/// thread count), so the order of every sum, and its bits, do not depend
-/// on the threads.
+/// Stripe length of pass B before balancing: the number of stripes is
+/// n / this, fixed by the particle count alone (never by the thread count).
 fn stripe_len(n: usize) -> usize {
     n.div_ceil(8).max(128)
+}
+
+/// Pass B's estimate of a particle's work besides its candidates (which
+/// count 1 each): its set-up and the partly filled blocks at the ends of its
+/// segments.
+const PARTICLE_WORK: u64 = 8;
+
+/// The stripes of pass B: `bounds` becomes 0 = b_0 < b_1 < … < b_S = n, stripe
+/// k holding the particles b_k..b_{k+1}. Their number is fixed by the
+/// particle count ([`stripe_len`]), their bounds by an estimate of the work,
+/// so that they hold about equal work (the first rows are walls with no
+/// pairs to give, the last the free surface with few): a particle of cell
+/// row r counts [`PARTICLE_WORK`] plus its expected forward candidates, the
+/// particles of the rows r + 1 … r + REACH and half of those of row r in
+/// one stencil's span of columns (rows taken as uniform along x); the walls
+/// below `reach`, which pass B skips, count 0. Stripe k ends where the
+/// running estimate reaches k/S of the total. Integers from the particle
+/// arrangement only: the order of every sum, and its bits, do not depend on
+/// the threads. `work` is scratch space (the running total per row).
+pub fn stripes(
+    grid: &Grid,
+    f: &Fields,
+    n: usize,
+    reach: f64,
+    work: &mut Vec<u64>,
+    bounds: &mut Vec<usize>,
+) {
+    bounds.clear();
+    bounds.push(0);
+    if n == 0 {
+        return;
+    }
+    let s = n.div_ceil(stripe_len(n)) as u64;
+    let (ncx, ncz) = (grid.columns() as u64, grid.rows());
+    let span = grid.span() as u64;
+    let count = |r: usize| (grid.row_start(r + 1) - grid.row_start(r)) as u64;
+    // per particle of row r, in units of 1/(2 ncx) candidates
+    let weight = |r: usize| {
+        let above: u64 = (r + 1..=r + grid.reach())
+            .filter(|&q| q < ncz)
+            .map(count)
+            .sum();
+        2 * PARTICLE_WORK * ncx + 2 * span * above + span * count(r)
+    };
+    // the first row with a particle pass B does not skip, and how many of
+    // its particles it does not skip
+    let row0 = grid.row(reach);
+    let active0 = (grid.row_start(row0)..grid.row_start(row0 + 1))
+        .filter(|&i| f.fluid[i] != 0.0 || f.z[i] >= reach)
+        .count() as u64;
+    let counted = |r: usize| if r == row0 { active0 } else { count(r) };
+    work.clear();
+    let mut total = 0u64;
+    for r in 0..ncz {
+        if r >= row0 {
+            total += counted(r) * weight(r);
+        }
+        work.push(total);
+    }
+    for k in 1..s {
+        let target = k * total / s;
+        // the row where the running total reaches the target, and how far in
+        let r = work.partition_point(|&w| w < target);
+        if r >= ncz || counted(r) == 0 {
+            continue;
+        }
+        let before = if r == 0 { 0 } else { work[r - 1] };
+        let o = (target - before).div_ceil(weight(r)).min(counted(r));
+        // the uncounted walls of row0 spread evenly among its particles
+        let o = if r == row0 && active0 > 0 {
+            o * count(r) / active0
+        } else {
+            o
+        };
+        let b = grid.row_start(r) + o as usize;
+        if b > bounds[bounds.len() - 1] && b < n {
+            bounds.push(b);
+        }
+    }
+    bounds.push(n);
 }
 
 /// What the pairs of one stripe of pass B give the particles lo.. of
@@ -1042,27 +1125,31 @@ pub struct Window {
 /// its lower index (its forward half, [`Grid::forward_segments`]), and
 /// gives both particles their share (f_ba = −(m_a/m_b) f_ab, the
 /// difference form's pressure term with the other sign). The stripes of
-/// [`stripe_len`] run in parallel, each into its own [`Window`], and the
+/// [`stripes`] run in parallel, each into its own [`Window`], and the
 /// windows are added up in stripe order: bit-identical for any thread
 /// count.
 pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
     let split = prm.pg == PressureGradient::HydrostaticSplit;
     let n = pt.len();
-    let sl = stripe_len(n);
-    let mut windows = std::mem::take(&mut f.windows);
-    windows.resize_with(n.div_ceil(sl), Window::default);
-    let fr = &*f;
-    fr.check(grid, n);
     // wall particles whose forward half lies below every fluid particle
     // have no pair to give
     let reach = f.lowest_fluid - grid.support();
+    let (mut work, mut bounds) = (
+        std::mem::take(&mut f.stripe_work),
+        std::mem::take(&mut f.stripes),
+    );
+    stripes(grid, f, n, reach, &mut work, &mut bounds);
+    let mut windows = std::mem::take(&mut f.windows);
+    windows.resize_with(bounds.len() - 1, Window::default);
+    let fr = &*f;
+    fr.check(grid, n);
+    let bd = &bounds;
     windows
         .par_iter_mut()
         .enumerate()
         .with_max_len(1)
         .for_each(|(st, w)| {
-            let lo = st * sl;
-            let hi = (lo + sl).min(n);
+            let (lo, hi) = (bd[st], bd[st + 1]);
             let end = grid.forward_end(fr.x[hi - 1], fr.z[hi - 1]).max(hi);
             w.lo = lo;
             for v in [&mut w.x, &mut w.z] {
@@ -1118,6 +1205,8 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
             }
         });
     f.windows = windows;
+    f.stripe_work = work;
+    f.stripes = bounds;
     f.acc = out;
 }
 
@@ -1320,6 +1409,39 @@ mod tests {
             worst_plain > 1e-2,
             "plain gradient unexpectedly exact: {worst_plain}"
         );
+    }
+
+    /// Pass B's stripes cut 0..n into at most n / stripe_len(n) non-empty
+    /// ranges in order, of about equal estimated work (here: the largest
+    /// within 15 % of the mean in particles that pass B does not skip).
+    #[test]
+    fn stripes_partition_the_particles() {
+        let (_, pt, grid) = perturbed(0.0008, 3);
+        let mut f = Fields::default();
+        prepare(&pt, &mut f);
+        let n = pt.len();
+        let reach = f.lowest_fluid - grid.support();
+        let (mut work, mut bounds) = (Vec::new(), Vec::new());
+        stripes(&grid, &f, n, reach, &mut work, &mut bounds);
+        assert_eq!(bounds[0], 0);
+        assert_eq!(*bounds.last().unwrap(), n);
+        assert!(bounds.windows(2).all(|b| b[0] < b[1]), "{bounds:?}");
+        let s = bounds.len() - 1;
+        assert!(s <= n.div_ceil(stripe_len(n)) && s >= 4, "{s} stripes");
+        let active = |r: &[usize]| {
+            (r[0]..r[1])
+                .filter(|&i| f.fluid[i] != 0.0 || f.z[i] >= reach)
+                .count()
+        };
+        let per: Vec<usize> = bounds.windows(2).map(active).collect();
+        let mean = per.iter().sum::<usize>() as f64 / s as f64;
+        // the top stripe holds the free surface (few candidates): more particles
+        for (k, &c) in per[..s - 1].iter().enumerate() {
+            assert!(
+                (c as f64) < 1.15 * mean,
+                "stripe {k}: {c} of mean {mean}: {per:?}"
+            );
+        }
     }
 
     /// Every field of an evaluation, as bits.

@@ -388,6 +388,32 @@ impl Grid {
         self.cell_start[(z_hi + 1) * self.ncx] as usize
     }
 
+    /// Number of cell rows.
+    pub fn rows(&self) -> usize {
+        self.ncz
+    }
+
+    /// Number of cell columns.
+    pub fn columns(&self) -> usize {
+        self.ncx
+    }
+
+    /// Number of columns of a stencil row (at most 2·REACH + 1).
+    pub fn span(&self) -> usize {
+        self.ncx.min(2 * REACH + 1)
+    }
+
+    /// Rows of cells a stencil reaches above its own.
+    pub fn reach(&self) -> usize {
+        REACH
+    }
+
+    /// The first index of cell row r (r ≤ [`Grid::rows`]; the particle count
+    /// for r = rows), in cell order.
+    pub fn row_start(&self, r: usize) -> usize {
+        self.cell_start[r.min(self.ncz) * self.ncx] as usize
+    }
+
     /// Call `f(b, dx, dz, r)` for every particle b ≠ a within the support of
     /// particle a (dx = x_a − x_b minimum image, dz = z_a − z_b, r = |r_ab| > 0),
     /// in a fixed order.
