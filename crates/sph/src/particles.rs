@@ -148,27 +148,71 @@ impl Particles {
     }
 
     /// Reorder every array: new index i holds old index `order[i]` (see
-    /// [`apply`]); the arrays are gathered in parallel, one task each (a
-    /// gather: the same values whatever the threads).
-    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
-        let Particles {
-            x,
-            z,
-            u,
-            w,
-            rho,
-            mass,
-            kind,
-            id,
-        } = self;
-        rayon::scope(|s| {
-            for v in [z, u, w, rho, mass] {
-                s.spawn(move |_| apply(v, order, &mut Vec::new()));
-            }
-            s.spawn(|_| apply(kind, order, &mut Vec::new()));
-            s.spawn(|_| apply(id, order, &mut Vec::new()));
-            apply(x, order, scratch);
-        });
+    /// [`apply`]; [`Particles::permute_with`] with scratch space of its own).
+    pub fn permute(&mut self, order: &[u32], _scratch: &mut Vec<f64>) {
+        self.permute_with(order, &mut PermuteScratch::default());
+    }
+
+    /// Reorder every array: new index i holds old index `order[i]`, which
+    /// must be a permutation of 0..n. One gather of all arrays over fixed
+    /// chunks of new indices in parallel (a gather: the same values whatever
+    /// the threads) into `scratch`, whose arrays are then swapped in.
+    pub fn permute_with(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
+        let n = self.len();
+        assert_eq!(order.len(), n, "a permutation of every particle");
+        let PermuteScratch { f, kind, id } = scratch;
+        for v in f.iter_mut() {
+            v.resize(n, 0.0);
+        }
+        kind.resize(n, Kind::Fluid);
+        id.resize(n, 0);
+        {
+            // every source array exactly n long, so one check of o < n covers all
+            let (x, z, u, w) = (&self.x[..n], &self.z[..n], &self.u[..n], &self.w[..n]);
+            let (rho, mass, ks, is) = (
+                &self.rho[..n],
+                &self.mass[..n],
+                &self.kind[..n],
+                &self.id[..n],
+            );
+            let [fx, fz, fu, fw, fr, fm] = f;
+            par_chunks(
+                [
+                    &mut fx[..],
+                    &mut fz[..],
+                    &mut fu[..],
+                    &mut fw[..],
+                    &mut fr[..],
+                    &mut fm[..],
+                ],
+                n,
+                CHUNK,
+            )
+            .zip(kind[..n].par_chunks_mut(CHUNK))
+            .zip(id[..n].par_chunks_mut(CHUNK))
+            .for_each(|(((lo, [tx, tz, tu, tw, tr, tm]), tk), ti)| {
+                for i in 0..tx.len() {
+                    let o = order[lo + i] as usize;
+                    tx[i] = x[o];
+                    tz[i] = z[o];
+                    tu[i] = u[o];
+                    tw[i] = w[o];
+                    tr[i] = rho[o];
+                    tm[i] = mass[o];
+                    tk[i] = ks[o];
+                    ti[i] = is[o];
+                }
+            });
+        }
+        let [fx, fz, fu, fw, fr, fm] = f;
+        std::mem::swap(&mut self.x, fx);
+        std::mem::swap(&mut self.z, fz);
+        std::mem::swap(&mut self.u, fu);
+        std::mem::swap(&mut self.w, fw);
+        std::mem::swap(&mut self.rho, fr);
+        std::mem::swap(&mut self.mass, fm);
+        std::mem::swap(&mut self.kind, kind);
+        std::mem::swap(&mut self.id, id);
     }
 
     /// Indices sorted by permanent id (for output).
@@ -179,6 +223,15 @@ impl Particles {
         }
         idx
     }
+}
+
+/// Scratch space of [`Particles::permute_with`] (kept between steps to
+/// reuse its memory).
+#[derive(Debug, Clone, Default)]
+pub struct PermuteScratch {
+    f: [Vec<f64>; 6],
+    kind: Vec<Kind>,
+    id: Vec<u32>,
 }
 
 /// Particles per chunk of the parallel per-particle loops ([`par_chunks`]).

@@ -75,7 +75,7 @@ pub struct Solver {
     grid: Grid,
     saved: [Vec<f64>; 5],
     order: Vec<u32>,
-    scratch: Vec<f64>,
+    permute: particles::PermuteScratch,
 }
 
 /// Wall time spent per stage (s), accumulated over steps.
@@ -144,7 +144,7 @@ impl Solver {
             grid,
             saved: Default::default(),
             order: Vec::new(),
-            scratch: Vec::new(),
+            permute: Default::default(),
         }
     }
 
@@ -177,17 +177,15 @@ impl Solver {
         if !self.grid.is_identity() {
             self.order.clear();
             self.order.extend_from_slice(&self.grid.sorted);
-            let (parts, order, scratch) = (&mut self.parts, &self.order, &mut self.scratch);
-            rayon::join(
-                || parts.permute(order, scratch),
-                || {
-                    rayon::scope(|s| {
-                        for v in self.saved.iter_mut().take(keep) {
-                            s.spawn(move |_| particles::apply(v, order, &mut Vec::new()));
-                        }
-                    })
-                },
-            );
+            let (parts, order, scratch) = (&mut self.parts, &self.order, &mut self.permute);
+            parts.permute_with(order, scratch);
+            if keep > 0 {
+                rayon::scope(|s| {
+                    for v in self.saved.iter_mut().take(keep) {
+                        s.spawn(move |_| particles::apply(v, order, &mut Vec::new()));
+                    }
+                });
+            }
             self.grid.permuted();
         }
         debug_assert!(self.grid.is_identity());

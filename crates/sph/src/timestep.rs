@@ -41,6 +41,8 @@ impl std::fmt::Display for DtLimit {
 /// depend on the order).
 pub fn limits(prm: &Params, p: &Particles, f: &Fields) -> [f64; 3] {
     let n = p.len();
+    // laminar: l = 0, so ν_t = 0 (0 · s is 0 or NaN, which max skips)
+    let laminar = matches!(prm.closure, physics::Closure::Laminar);
     let max3 = |a: [f64; 3], b: [f64; 3]| [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])];
     let [umax, amax, nut] = (0..n.div_ceil(CHUNK))
         .into_par_iter()
@@ -54,11 +56,13 @@ pub fn limits(prm: &Params, p: &Particles, f: &Fields) -> [f64; 3] {
                 m[0] = m[0].max((p.u[a] * p.u[a] + p.w[a] * p.w[a]).sqrt());
                 let ac = f.acc[a];
                 m[1] = m[1].max((ac[0] * ac[0] + ac[1] * ac[1]).sqrt());
-                let g = f.a[a].grad;
-                let sxz = 0.5 * (g[1] + g[2]);
-                let s = (2.0 * (g[0] * g[0] + g[3] * g[3] + 2.0 * sxz * sxz)).sqrt();
-                let l = prm.closure.length(p.z[a]);
-                m[2] = m[2].max(l * l * s);
+                if !laminar {
+                    let g = f.a[a].grad;
+                    let sxz = 0.5 * (g[1] + g[2]);
+                    let s = (2.0 * (g[0] * g[0] + g[3] * g[3] + 2.0 * sxz * sxz)).sqrt();
+                    let l = prm.closure.length(p.z[a]);
+                    m[2] = m[2].max(l * l * s);
+                }
             }
             m
         })
