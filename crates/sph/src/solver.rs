@@ -303,32 +303,47 @@ impl Solver {
             Integrator::MeanDrift => 0.5,
             _ => 1.0,
         };
-        {
+        // without shifting, the time step's maxima are taken in the same
+        // loop, on the moved particles (with it, after the shift)
+        let fused = self.prm.shifting <= 0.0;
+        let maxima = {
             let p = &mut self.parts;
-            let (acc, kind) = (&self.fields.acc, &p.kind);
+            let (fd, kind, prm) = (&self.fields, &p.kind, &self.prm);
+            let mx = timestep::Maxima::new(prm);
             let n = p.len();
-            par_chunks([&mut p.x, &mut p.z, &mut p.u, &mut p.w], n, CHUNK).for_each(
-                |(lo, [x, z, u, w])| {
+            par_chunks([&mut p.x, &mut p.z, &mut p.u, &mut p.w], n, CHUNK)
+                .map(|(lo, [x, z, u, w])| {
+                    let mut m = [0.0f64; 3];
                     for i in 0..x.len() {
                         let a = lo + i;
                         if kind[a] == Kind::Fluid {
-                            let ac = acc[a];
+                            let ac = fd.acc[a];
                             // x^{n+1} = x^n + dt (u^n + θ dt a^n)
                             x[i] = wrap(x[i] + dt * (u[i] + theta * dt * ac[0]), l);
                             z[i] += dt * (w[i] + theta * dt * ac[1]);
                             u[i] += dt * ac[0];
                             w[i] += dt * ac[1];
+                            if fused {
+                                mx.add(prm, &mut m, u[i], w[i], ac, fd.a[a].grad, z[i]);
+                            }
                         }
                     }
-                },
-            );
-        }
+                    m
+                })
+                .collect::<Vec<_>>()
+                .into_iter()
+                .fold([0.0; 3], timestep::max3)
+        };
         if self.prm.shifting > 0.0 {
             self.shift(dt);
         }
         self.t += dt;
         self.step += 1;
-        (self.dt, self.limit) = timestep::dt(&self.prm, &self.parts, &self.fields);
+        (self.dt, self.limit) = if fused {
+            timestep::binding(timestep::limits_of(&self.prm, maxima))
+        } else {
+            timestep::dt(&self.prm, &self.parts, &self.fields)
+        };
         self.timings.update += (t4 - t3).as_secs_f64() + t6.elapsed().as_secs_f64();
     }
 

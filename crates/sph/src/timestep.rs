@@ -35,33 +35,66 @@ impl std::fmt::Display for DtLimit {
     }
 }
 
+/// The maxima the limits take over the fluid particles: [max |u|,
+/// max |Du/Dt|, max ν_t]; start from [0; 3] and fold with [`max3`].
+#[derive(Debug, Clone, Copy)]
+pub struct Maxima {
+    laminar: bool,
+}
+
+impl Maxima {
+    /// For these parameters.
+    pub fn new(prm: &Params) -> Maxima {
+        // laminar: l = 0, so ν_t = 0 (0 · s is 0 or NaN, which max skips)
+        Maxima {
+            laminar: matches!(prm.closure, physics::Closure::Laminar),
+        }
+    }
+
+    /// Take fluid particle (u, w, Du/Dt, ∇u, z) into `m`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(
+        &self,
+        prm: &Params,
+        m: &mut [f64; 3],
+        u: f64,
+        w: f64,
+        ac: [f64; 2],
+        g: [f64; 4],
+        z: f64,
+    ) {
+        m[0] = m[0].max((u * u + w * w).sqrt());
+        m[1] = m[1].max((ac[0] * ac[0] + ac[1] * ac[1]).sqrt());
+        if !self.laminar {
+            let sxz = 0.5 * (g[1] + g[2]);
+            let s = (2.0 * (g[0] * g[0] + g[3] * g[3] + 2.0 * sxz * sxz)).sqrt();
+            let l = prm.closure.length(z);
+            m[2] = m[2].max(l * l * s);
+        }
+    }
+}
+
+/// Elementwise maximum of two [`Maxima`] results.
+pub fn max3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])]
+}
+
 /// The three limits (s). The maxima are taken in parallel over fixed
 /// chunks, then over the chunks in order: the same bits for any thread
 /// count (and the same as one loop: a maximum of values ≥ +0 does not
 /// depend on the order).
 pub fn limits(prm: &Params, p: &Particles, f: &Fields) -> [f64; 3] {
     let n = p.len();
-    // laminar: l = 0, so ν_t = 0 (0 · s is 0 or NaN, which max skips)
-    let laminar = matches!(prm.closure, physics::Closure::Laminar);
-    let max3 = |a: [f64; 3], b: [f64; 3]| [a[0].max(b[0]), a[1].max(b[1]), a[2].max(b[2])];
-    let [umax, amax, nut] = (0..n.div_ceil(CHUNK))
+    let mx = Maxima::new(prm);
+    let m = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .with_max_len(1)
         .map(|c| {
             let mut m = [0.0f64; 3];
             for a in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                if p.kind[a] != Kind::Fluid {
-                    continue;
-                }
-                m[0] = m[0].max((p.u[a] * p.u[a] + p.w[a] * p.w[a]).sqrt());
-                let ac = f.acc[a];
-                m[1] = m[1].max((ac[0] * ac[0] + ac[1] * ac[1]).sqrt());
-                if !laminar {
-                    let g = f.a[a].grad;
-                    let sxz = 0.5 * (g[1] + g[2]);
-                    let s = (2.0 * (g[0] * g[0] + g[3] * g[3] + 2.0 * sxz * sxz)).sqrt();
-                    let l = prm.closure.length(p.z[a]);
-                    m[2] = m[2].max(l * l * s);
+                if p.kind[a] == Kind::Fluid {
+                    mx.add(prm, &mut m, p.u[a], p.w[a], f.acc[a], f.a[a].grad, p.z[a]);
                 }
             }
             m
@@ -69,6 +102,12 @@ pub fn limits(prm: &Params, p: &Particles, f: &Fields) -> [f64; 3] {
         .collect::<Vec<_>>()
         .into_iter()
         .fold([0.0; 3], max3);
+    limits_of(prm, m)
+}
+
+/// The three limits (s) from the maxima [max |u|, max |Du/Dt|, max ν_t].
+pub fn limits_of(prm: &Params, m: [f64; 3]) -> [f64; 3] {
+    let [umax, amax, nut] = m;
     let h = prm.h;
     [
         prm.cfl * h / (prm.c0 + umax),
@@ -83,7 +122,11 @@ pub fn limits(prm: &Params, p: &Particles, f: &Fields) -> [f64; 3] {
 
 /// dt = min of the limits, and which one binds.
 pub fn dt(prm: &Params, p: &Particles, f: &Fields) -> (f64, DtLimit) {
-    let l = limits(prm, p, f);
+    binding(limits(prm, p, f))
+}
+
+/// The smallest of the limits, and which one it is.
+pub fn binding(l: [f64; 3]) -> (f64, DtLimit) {
     let mut best = (l[0], DtLimit::Cfl);
     if l[1] < best.0 {
         best = (l[1], DtLimit::Force);
