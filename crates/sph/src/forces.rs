@@ -309,7 +309,7 @@ impl Fields {
 macro_rules! blocks {
     ($s:expr, $grid:expr, $xs:expr, $zs:expr, $a:expr, $kernel:expr, |$j:ident, $b:ident| $body:block) => {{
         let (grid, xs, zs): (&Grid, &[f64], &[f64]) = ($grid, $xs, $zs);
-        let st = grid.stencil(xs[$a], zs[$a], None);
+        let st = grid.stencil_of($a, xs[$a], zs[$a], None);
         blocks!(@in st, $s, grid, xs, zs, $a, $kernel, |$j, $b| $body)
     }};
     // the same over the given stencil
@@ -621,7 +621,7 @@ fn wall_sums<S: Lanes, K: Kernel>(
     let mut acc = [s.splat(0.0); 4];
     let za = s.splat(f.z[a]);
     let g = s.splat(prm.g);
-    let st = grid.stencil(f.x[a], f.z[a], None).from_row(fluid_row);
+    let st = grid.stencil_of(a, f.x[a], f.z[a], None).from_row(fluid_row);
     blocks!(@in st, s, grid, &f.x, &f.z, a, |r| k.w_lanes(s, r), |j, b| {
         let wk = s.mul(b.f, s.load(lanes(&f.fluid, j)));
         let (p, rho, z) = (
@@ -1242,7 +1242,7 @@ fn momentum<S: Lanes, K: Kernel, const DIFF: bool>(
         let mut acc = [s.splat(0.0); 2];
         let sa = f.side(s, a);
         let ma = sa.mass;
-        let st = grid.stencil(f.x[a], f.z[a], Some(a));
+        let st = grid.stencil_of(a, f.x[a], f.z[a], Some(a));
         blocks!(@in st, s, grid, &f.x, &f.z, a, |r| k.f_lanes(s, r), |j, b| {
             let sb = f.sides(s, j);
             let t = pair_terms(s, prm, diff, &sa, &sb, b.dx, b.dz, b.r2);

@@ -36,6 +36,9 @@ pub struct Grid {
     cell_of: Vec<u32>,
     /// Scratch of the scatter in [`Grid::build`].
     next: Vec<u32>,
+    /// (column, row) of every particle in index order, valid when the
+    /// order is the identity ([`Grid::stencil_of`]).
+    cells: Vec<[u32; 2]>,
     /// Neighbouring columns of each column with the x shift that maps
     /// their particles next to it (deduplicated, shift NaN = use the
     /// minimum image, when there are too few columns).
@@ -207,6 +210,7 @@ impl Grid {
             sorted: Vec::new(),
             cell_of: Vec::new(),
             next: Vec::new(),
+            cells: Vec::new(),
             cols,
             runs,
             identity: false,
@@ -231,21 +235,26 @@ impl Grid {
         let n = x.len();
         let mut cell_of = std::mem::take(&mut self.cell_of);
         cell_of.resize(n, 0);
+        let mut cells = std::mem::take(&mut self.cells);
+        cells.resize(n, [0, 0]);
         let len = 4 * crate::particles::CHUNK;
         let g = &*self;
         // per chunk: are its cells non-decreasing?
         let ordered: Vec<bool> = cell_of
             .par_chunks_mut(len)
+            .zip(cells.par_chunks_mut(len))
             .enumerate()
-            .map(|(c, out)| {
+            .map(|(c, (out, xz))| {
                 let lo = c * len;
-                for (i, o) in out.iter_mut().enumerate() {
+                for (i, (o, xz)) in out.iter_mut().zip(xz.iter_mut()).enumerate() {
                     let (ix, iz) = g.cell_coords(x[lo + i], z[lo + i]);
                     *o = (iz * g.ncx + ix) as u32;
+                    *xz = [ix as u32, iz as u32];
                 }
                 out.windows(2).all(|w| w[0] <= w[1])
             })
             .collect();
+        self.cells = cells;
         self.identity = ordered.iter().all(|&o| o)
             && (len..n).step_by(len).all(|i| cell_of[i - 1] <= cell_of[i]);
         self.cell_start.iter_mut().for_each(|c| *c = 0);
@@ -283,6 +292,23 @@ impl Grid {
         for (i, s) in self.sorted.iter_mut().enumerate() {
             *s = i as u32;
         }
+        // the cells of the new order: each cell's index range, in parallel
+        // over fixed chunks of indices
+        let (cs, ncx) = (&self.cell_start, self.ncx);
+        self.cells
+            .par_chunks_mut(crate::particles::CHUNK)
+            .enumerate()
+            .for_each(|(k, out)| {
+                let lo = k * crate::particles::CHUNK;
+                // the cell of index lo: the last c with cell_start[c] <= lo
+                let mut c = cs.partition_point(|&s| s as usize <= lo) - 1;
+                for (i, o) in out.iter_mut().enumerate() {
+                    while cs[c + 1] as usize <= lo + i {
+                        c += 1;
+                    }
+                    *o = [(c % ncx) as u32, (c / ncx) as u32];
+                }
+            });
         self.identity = true;
     }
 
@@ -343,6 +369,31 @@ impl Grid {
     #[inline(always)]
     pub fn stencil(&self, xa: f64, za: f64, forward_of: Option<usize>) -> Stencil<'_> {
         let (ix, iz) = self.cell_coords(xa, za);
+        let (runs, nr) = &self.runs[ix];
+        let (row_lo, clip) = match forward_of {
+            Some(a) => (iz, a + 1),
+            None => (iz.saturating_sub(REACH), 0),
+        };
+        Stencil {
+            grid: self,
+            runs: &runs[..*nr],
+            row_lo,
+            row_hi: (iz + REACH).min(self.ncz - 1),
+            own_row: iz,
+            clip,
+        }
+    }
+
+    /// [`Grid::stencil`] of particle a at (xa, za), from the cell the grid
+    /// stored for it (the particle arrays in cell order, the positions
+    /// those of the build: the same stencil without recomputing the cell).
+    #[inline(always)]
+    pub fn stencil_of(&self, a: usize, xa: f64, za: f64, forward_of: Option<usize>) -> Stencil<'_> {
+        debug_assert!(self.identity, "stencil_of needs the cell order");
+        let [ix, iz] = self.cells[a];
+        let (ix, iz) = (ix as usize, iz as usize);
+        debug_assert_eq!((ix, iz), self.cell_coords(xa, za), "moved since the build");
+        let _ = (xa, za);
         let (runs, nr) = &self.runs[ix];
         let (row_lo, clip) = match forward_of {
             Some(a) => (iz, a + 1),
