@@ -237,7 +237,7 @@ impl Grid {
         cell_of.resize(n, 0);
         let mut cells = std::mem::take(&mut self.cells);
         cells.resize(n, [0, 0]);
-        let len = 4 * crate::particles::CHUNK;
+        let len = crate::particles::CHUNK;
         let g = &*self;
         // per chunk: are its cells non-decreasing?
         let ordered: Vec<bool> = cell_of

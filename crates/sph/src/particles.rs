@@ -234,8 +234,12 @@ pub struct PermuteScratch {
     id: Vec<u32>,
 }
 
-/// Particles per chunk of the parallel per-particle loops ([`par_chunks`]).
-pub const CHUNK: usize = 256;
+/// Particles per chunk of the parallel per-particle loops ([`par_chunks`]):
+/// these loops cost 5–30 instructions per particle, so a chunk of 1024 is
+/// worth a task (with 256 the tasks' scheduling cost more than they gave:
+/// criterion at 2 mm, 1 thread 2.17–2.25 M particle-steps/s with 256, 2.22–
+/// 2.32 M with 1024; 2 threads 3.76–3.97 M and 4.01–4.24 M).
+pub const CHUNK: usize = 1024;
 
 /// The first `n` entries of each slice of `vs` cut into the same chunks of
 /// `len` entries, as a parallel iterator of (index of the chunk's first
