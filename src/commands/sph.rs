@@ -173,7 +173,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let mut case = match info.as_ref().and_then(|i| i.case.as_ref()) {
+    let mut case = match info.as_ref().map(|i| &i.case) {
         // `--resume DIR` without a case file: the case the run started with
         Some(stored) if args.case.case.is_none() => {
             let sets: Vec<&str> = args.case.set.iter().map(String::as_str).collect();

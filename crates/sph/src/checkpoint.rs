@@ -1,34 +1,37 @@
 //! Checkpoints: the particle state, the running averages and the history in
 //! one binary file, written atomically (`physics::io::atomic_write`).
 //!
-//! Layout (version 2): magic `RBSPHCK\0`, format version (u32), case hash
-//! (u64, of the case with `sph.t_end`, `sph.average_from` and
-//! `sph.checkpoint_every` neutralised so a run can be extended), length of the
-//! resolved case as TOML (u64), that text (UTF-8), payload length (u64),
-//! payload, FNV-1a checksum of case text and payload (u64). Version 1 files
-//! (no case text; checksum of the payload) are still read. All numbers
-//! little-endian; floats stored bit-exactly, so a resumed run is bitwise
-//! identical to an uninterrupted one. The stored case lets `roughbed sph
-//! --resume DIR` run without repeating the case options and lets a refused
-//! resume name the keys that differ (docs/usage.md §2.3).
+//! Layout (version 3, docs/sph.md §7): magic `RBSPHCK\0`, format version
+//! (u32), case hash (u64, of the case with `sph.t_end`, `sph.average_from`
+//! and `sph.checkpoint_every` neutralised so a run can be extended), length
+//! of the resolved case as TOML (u64), that text (UTF-8), payload length
+//! (u64), payload, FNV-1a checksum of case text and payload (u64). The frame
+//! numbers are little-endian; the payload is the [`Snapshot`] through serde
+//! in postcard's compact binary format (variable-length integers, floats as
+//! their bits), so a resumed run is bitwise identical to an uninterrupted
+//! one. The stored case lets `roughbed sph --resume DIR` run without
+//! repeating the case options and lets a refused resume name the keys that
+//! differ (docs/usage.md §2.3). Files of earlier versions (a hand-written
+//! payload layout) are refused with their version.
 
 use std::path::Path;
 
 use physics::numeric::fnv1a;
 use physics::Case;
+use serde::{Deserialize, Serialize};
 
 use crate::averaging::{BinAccumulator, PlaneAccumulator, WindowAccumulator};
-use crate::particles::{Kind, Particles};
+use crate::particles::Particles;
 use crate::{HistoryRow, SphError};
 
 const MAGIC: &[u8; 8] = b"RBSPHCK\0";
 /// Current format version.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 /// File name inside the checkpoint directory.
 pub const FILE: &str = "checkpoint.bin";
 
-/// Everything a resumed run needs.
-#[derive(Debug, Clone, PartialEq)]
+/// Everything a resumed run needs: the payload of a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     pub t: f64,
     pub step: u64,
@@ -51,97 +54,9 @@ pub fn case_hash(case: &Case) -> u64 {
     c.hash()
 }
 
-struct Enc(Vec<u8>);
-impl Enc {
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits());
-    }
-    fn fs(&mut self, v: &[f64]) {
-        self.u64(v.len() as u64);
-        v.iter().for_each(|x| self.f64(*x));
-    }
-}
-
-struct Dec<'a>(&'a [u8], usize);
-impl Dec<'_> {
-    fn u64(&mut self) -> Result<u64, String> {
-        let b = self
-            .0
-            .get(self.1..self.1 + 8)
-            .ok_or("payload ends early (truncated file)")?;
-        self.1 += 8;
-        Ok(u64::from_le_bytes(b.try_into().unwrap()))
-    }
-    fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_bits(self.u64()?))
-    }
-    fn len(&mut self) -> Result<usize, String> {
-        let n = self.u64()? as usize;
-        if n > self.0.len() {
-            return Err("corrupt length field".into());
-        }
-        Ok(n)
-    }
-    fn fs(&mut self) -> Result<Vec<f64>, String> {
-        let n = self.len()?;
-        (0..n).map(|_| self.f64()).collect()
-    }
-}
-
-/// Encode a snapshot.
+/// Encode a snapshot: the frame around the postcard payload.
 pub fn encode(case: &Case, s: &Snapshot) -> Vec<u8> {
-    let mut e = Enc(Vec::new());
-    e.f64(s.t);
-    e.u64(s.step);
-    e.u64(s.k_sample);
-    e.f64(s.dt);
-    let p = &s.parts;
-    for v in [&p.x, &p.z, &p.u, &p.w, &p.rho, &p.mass] {
-        e.fs(v);
-    }
-    e.u64(p.len() as u64);
-    p.kind.iter().for_each(|k| e.u64(*k as u64));
-    p.id.iter().for_each(|k| e.u64(*k as u64));
-    e.f64(s.bins.z0);
-    e.f64(s.bins.width);
-    e.f64(s.bins.top);
-    e.u64(s.bins.sums.len() as u64);
-    s.bins
-        .sums
-        .iter()
-        .for_each(|b| b.iter().for_each(|v| e.f64(*v)));
-    e.u64(s.bins.time_samples);
-    e.f64(s.windows.length);
-    e.f64(s.windows.start);
-    e.u64(s.windows.windows.len() as u64);
-    for (a, b) in &s.windows.windows {
-        e.fs(a);
-        e.fs(b);
-    }
-    e.fs(&s.planes.z);
-    s.planes
-        .sums
-        .iter()
-        .for_each(|b| b.iter().for_each(|v| e.f64(*v)));
-    e.u64(s.planes.samples);
-    e.u64(s.history.len() as u64);
-    for h in &s.history {
-        for v in [
-            h.t,
-            h.q,
-            h.kinetic_energy,
-            h.u_max,
-            h.density_spread,
-            h.dt,
-            h.z_mean,
-        ] {
-            e.f64(v);
-        }
-    }
-    let payload = e.0;
+    let payload = postcard::to_stdvec(s).expect("a snapshot always serialises");
     let text = case.to_toml().into_bytes();
     let mut out = Vec::with_capacity(payload.len() + text.len() + 48);
     out.extend_from_slice(MAGIC);
@@ -157,12 +72,42 @@ pub fn encode(case: &Case, s: &Snapshot) -> Vec<u8> {
     out
 }
 
+/// The snapshot in a payload whose frame is intact.
+fn payload(bytes: &[u8]) -> Result<Snapshot, String> {
+    let (s, rest): (Snapshot, _) = postcard::take_from_bytes(bytes).map_err(|e| match e {
+        postcard::Error::DeserializeUnexpectedEnd => {
+            "payload ends early (truncated file)".to_string()
+        }
+        e => format!("payload unreadable: {e}"),
+    })?;
+    if !rest.is_empty() {
+        return Err("trailing data after the payload".into());
+    }
+    let p = &s.parts;
+    let n = p.kind.len();
+    if [
+        p.x.len(),
+        p.z.len(),
+        p.u.len(),
+        p.w.len(),
+        p.rho.len(),
+        p.mass.len(),
+        p.id.len(),
+    ]
+    .iter()
+    .any(|&l| l != n)
+    {
+        return Err("particle arrays of different lengths".into());
+    }
+    Ok(s)
+}
+
 /// The parts of a checkpoint file whose frame (magic, version, lengths,
 /// checksum) is intact; the case hash is not compared.
 struct Frame<'a> {
     hash: u64,
-    /// The resolved case as TOML (version 2 files).
-    case_text: Option<&'a str>,
+    /// The resolved case as TOML.
+    case_text: &'a str,
     payload: &'a [u8],
 }
 
@@ -183,58 +128,41 @@ fn frame<'a>(bytes: &'a [u8], bad: &dyn Fn(String) -> SphError) -> Result<Frame<
             bytes.len()
         ))
     };
-    match version {
-        1 => {
-            let len = read_len(20).unwrap_or(usize::MAX);
-            let total = 28usize.saturating_add(len).saturating_add(8);
-            if bytes.len() != total {
-                return Err(truncated(total.to_string()));
-            }
-            let payload = &bytes[28..28 + len];
-            let sum = u64::from_le_bytes(bytes[28 + len..].try_into().unwrap());
-            if sum != fnv1a(payload) {
-                return Err(bad("checksum mismatch (corrupt file)".into()));
-            }
-            Ok(Frame {
-                hash,
-                case_text: None,
-                payload,
-            })
-        }
-        2 => {
-            let lens = read_len(20)
-                .filter(|&tl| tl <= bytes.len())
-                .and_then(|tl| read_len(28 + tl).map(|pl| (tl, pl)));
-            let Some((tl, pl)) = lens else {
-                return Err(truncated("more".into()));
-            };
-            let total = 36usize
-                .saturating_add(tl)
-                .saturating_add(pl)
-                .saturating_add(8);
-            if bytes.len() != total {
-                return Err(truncated(total.to_string()));
-            }
-            let text = &bytes[28..28 + tl];
-            let payload = &bytes[36 + tl..36 + tl + pl];
-            let sum = u64::from_le_bytes(bytes[36 + tl + pl..].try_into().unwrap());
-            let mut summed = text.to_vec();
-            summed.extend_from_slice(payload);
-            if sum != fnv1a(&summed) {
-                return Err(bad("checksum mismatch (corrupt file)".into()));
-            }
-            let case_text = std::str::from_utf8(text)
-                .map_err(|_| bad("the stored case is not UTF-8 (corrupt file)".into()))?;
-            Ok(Frame {
-                hash,
-                case_text: Some(case_text),
-                payload,
-            })
-        }
-        v => Err(bad(format!(
-            "format version {v}, this build reads versions 1 and {VERSION}"
-        ))),
+    if version != VERSION {
+        return Err(bad(format!(
+            "format version {v}, this build reads version {VERSION} (a checkpoint of an \
+             earlier build: finish the run with that build or start it again)",
+            v = version
+        )));
     }
+    let lens = read_len(20)
+        .filter(|&tl| tl <= bytes.len())
+        .and_then(|tl| read_len(28 + tl).map(|pl| (tl, pl)));
+    let Some((tl, pl)) = lens else {
+        return Err(truncated("more".into()));
+    };
+    let total = 36usize
+        .saturating_add(tl)
+        .saturating_add(pl)
+        .saturating_add(8);
+    if bytes.len() != total {
+        return Err(truncated(total.to_string()));
+    }
+    let text = &bytes[28..28 + tl];
+    let payload = &bytes[36 + tl..36 + tl + pl];
+    let sum = u64::from_le_bytes(bytes[36 + tl + pl..].try_into().unwrap());
+    let mut summed = text.to_vec();
+    summed.extend_from_slice(payload);
+    if sum != fnv1a(&summed) {
+        return Err(bad("checksum mismatch (corrupt file)".into()));
+    }
+    let case_text = std::str::from_utf8(text)
+        .map_err(|_| bad("the stored case is not UTF-8 (corrupt file)".into()))?;
+    Ok(Frame {
+        hash,
+        case_text,
+        payload,
+    })
 }
 
 /// The keys whose values differ between two cases (`key = then in the
@@ -282,8 +210,8 @@ fn differing_keys(then: &Case, now: &Case) -> Vec<String> {
 /// What a checkpoint says about itself, before it is matched to a case.
 #[derive(Debug, Clone)]
 pub struct Info {
-    /// The case the run was started with (`None` for a version-1 file).
-    pub case: Option<Case>,
+    /// The case the run was started with.
+    pub case: Case,
     /// Simulated time of the checkpoint (s).
     pub t: f64,
     /// Steps done.
@@ -304,17 +232,14 @@ pub fn info(dir: &Path) -> Result<Info, SphError> {
         why,
     };
     let f = frame(&bytes, &bad)?;
-    let mut d = Dec(f.payload, 0);
-    let t = d.f64().map_err(bad)?;
-    let step = d.u64().map_err(bad)?;
-    let case = match f.case_text {
-        Some(text) => Some(
-            Case::from_toml(text, &format!("case stored in {origin}"), &[])
-                .map_err(|e| bad(format!("stored case unreadable: {e}")))?,
-        ),
-        None => None,
-    };
-    Ok(Info { case, t, step })
+    let s = payload(f.payload).map_err(bad)?;
+    let case = Case::from_toml(f.case_text, &format!("case stored in {origin}"), &[])
+        .map_err(|e| bad(format!("stored case unreadable: {e}")))?;
+    Ok(Info {
+        case,
+        t: s.t,
+        step: s.step,
+    })
 }
 
 /// Decode a snapshot, refusing foreign, mismatched or truncated files.
@@ -325,9 +250,7 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
     };
     let f = frame(bytes, &bad)?;
     if f.hash != case_hash(case) {
-        let diff = f
-            .case_text
-            .and_then(|t| Case::from_toml(t, origin, &[]).ok())
+        let diff = Case::from_toml(f.case_text, origin, &[])
             .map(|then| differing_keys(&then, case))
             .unwrap_or_default();
         let what = if diff.is_empty() {
@@ -340,118 +263,7 @@ pub fn decode(case: &Case, bytes: &[u8], origin: &str) -> Result<Snapshot, SphEr
              options, or with --resume DIR alone (the checkpoint holds its case)"
         )));
     }
-    let payload = f.payload;
-    let mut d = Dec(payload, 0);
-    (|| -> Result<Snapshot, String> {
-        let t = d.f64()?;
-        let step = d.u64()?;
-        let k_sample = d.u64()?;
-        let dt = d.f64()?;
-        let x = d.fs()?;
-        let z = d.fs()?;
-        let u = d.fs()?;
-        let w = d.fs()?;
-        let rho = d.fs()?;
-        let mass = d.fs()?;
-        let n = d.len()?;
-        let kind = (0..n)
-            .map(|_| {
-                Ok(match d.u64()? {
-                    0 => Kind::Fluid,
-                    1 => Kind::Wall,
-                    k => return Err(format!("bad particle kind {k}")),
-                })
-            })
-            .collect::<Result<Vec<_>, String>>()?;
-        let id = (0..n)
-            .map(|_| d.u64().map(|v| v as u32))
-            .collect::<Result<Vec<_>, _>>()?;
-        if [x.len(), z.len(), u.len(), w.len(), rho.len(), mass.len()]
-            .iter()
-            .any(|&l| l != n)
-        {
-            return Err("particle arrays of different lengths".into());
-        }
-        let parts = Particles {
-            x,
-            z,
-            u,
-            w,
-            rho,
-            mass,
-            kind,
-            id,
-        };
-        let z0 = d.f64()?;
-        let width = d.f64()?;
-        let top = d.f64()?;
-        let nb = d.len()?;
-        let mut sums = Vec::with_capacity(nb);
-        for _ in 0..nb {
-            let mut b = [0.0; 12];
-            for v in &mut b {
-                *v = d.f64()?;
-            }
-            sums.push(b);
-        }
-        let bins = BinAccumulator {
-            z0,
-            width,
-            top,
-            sums,
-            time_samples: d.u64()?,
-        };
-        let length = d.f64()?;
-        let start = d.f64()?;
-        let nw = d.len()?;
-        let mut ws = Vec::with_capacity(nw);
-        for _ in 0..nw {
-            ws.push((d.fs()?, d.fs()?));
-        }
-        let windows = WindowAccumulator {
-            length,
-            start,
-            windows: ws,
-        };
-        let pz = d.fs()?;
-        let mut psums = Vec::with_capacity(pz.len());
-        for _ in 0..pz.len() {
-            psums.push([d.f64()?, d.f64()?, d.f64()?]);
-        }
-        let planes = PlaneAccumulator {
-            z: pz,
-            sums: psums,
-            samples: d.u64()?,
-        };
-        let nh = d.len()?;
-        let mut history = Vec::with_capacity(nh);
-        for _ in 0..nh {
-            history.push(HistoryRow {
-                t: d.f64()?,
-                q: d.f64()?,
-                kinetic_energy: d.f64()?,
-                u_max: d.f64()?,
-                density_spread: d.f64()?,
-                dt: d.f64()?,
-                z_mean: d.f64()?,
-            });
-        }
-        if d.1 != payload.len() {
-            return Err("trailing data after the payload".into());
-        }
-        Ok(Snapshot {
-            t,
-            step,
-            k_sample,
-            dt,
-            parts,
-            bins,
-            windows,
-            planes,
-            history,
-        })
-    })()
-    .map_err(bad)
+    payload(f.payload).map_err(bad)
 }
 
 /// Write `dir/checkpoint.bin` atomically.
@@ -476,6 +288,7 @@ pub fn read(dir: &Path, case: &Case) -> Result<Snapshot, SphError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::particles::Kind;
 
     fn snapshot(case: &Case) -> Snapshot {
         let bins = BinAccumulator::new(case.bed.level, case.flow.depth, case.sph.particle_spacing);
@@ -503,21 +316,35 @@ mod tests {
     }
 
     #[test]
-    fn version_1_files_are_still_read() {
+    fn a_snapshot_round_trips_bit_exactly_and_bad_frames_are_named() {
         let case = Case::paper();
-        let s = snapshot(&case);
-        let v2 = encode(&case, &s);
-        let tl = u64::from_le_bytes(v2[20..28].try_into().unwrap()) as usize;
-        let payload = &v2[36 + tl..v2.len() - 8];
-        let mut v1 = Vec::new();
-        v1.extend_from_slice(MAGIC);
-        v1.extend_from_slice(&1u32.to_le_bytes());
-        v1.extend_from_slice(&v2[12..20]);
-        v1.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        v1.extend_from_slice(payload);
-        v1.extend_from_slice(&fnv1a(payload).to_le_bytes());
-        assert_eq!(decode(&case, &v1, "v1").unwrap(), s);
-        assert_eq!(decode(&case, &v2, "v2").unwrap(), s);
+        let mut s = snapshot(&case);
+        s.bins.sums[0][1] = -0.0;
+        s.history.push(HistoryRow {
+            t: 0.5,
+            q: 1.0 / 3.0,
+            kinetic_energy: f64::NAN,
+            u_max: f64::MIN_POSITIVE / 8.0,
+            density_spread: f64::INFINITY,
+            dt: 1e-4,
+            z_mean: 0.025,
+        });
+        let v3 = encode(&case, &s);
+        let back = decode(&case, &v3, "v3").unwrap();
+        // bit for bit, NaN and -0.0 included (PartialEq would miss both)
+        assert_eq!(encode(&case, &back), v3);
+        assert_eq!(back.bins.sums[0][1].to_bits(), (-0.0f64).to_bits());
+        assert!(back.history[0].kinetic_energy.is_nan());
+        let err = |b: &[u8]| decode(&case, b, "ck").unwrap_err().to_string();
+        assert!(err(&v3[..v3.len() - 9]).contains("truncated or padded"));
+        assert!(err(b"t,q\n0,0\n").contains("not a roughbed SPH checkpoint"));
+        let mut flipped = v3.clone();
+        let mid = v3.len() - 20;
+        flipped[mid] ^= 0x10;
+        assert!(err(&flipped).contains("checksum mismatch"));
+        let mut v2 = v3.clone();
+        v2[8..12].copy_from_slice(&2u32.to_le_bytes());
+        assert!(err(&v2).contains("format version 2, this build reads version 3"));
     }
 
     #[test]
@@ -542,7 +369,7 @@ mod tests {
         std::fs::write(dir.join(FILE), &v2).unwrap();
         let i = info(&dir).unwrap();
         assert_eq!((i.t, i.step), (0.5, 7));
-        assert_eq!(i.case.unwrap(), case);
+        assert_eq!(i.case, case);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -18,7 +18,7 @@ pub enum Kind {
 
 /// All particles, structure of arrays. Index order changes every step (cell
 /// sort); `id` is permanent (fluid first, then wall, in lattice order).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Particles {
     /// x (m), periodic in [0, L).
     pub x: Vec<f64>,
