@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use verify::chart::{save_svg, PlotError};
+use verify::figures::*;
 use verify::plots::*;
 use verify::report::{Check, Report};
 
@@ -27,13 +29,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|z| *z < h)
         .collect();
     let usph: Vec<f64> = zs.iter().map(|&z| 0.96 * u1(z)).collect();
-    let ref_u = Curve::sample("1-D column", zb, h, 300, &u1);
+    let ref_u = ProfileSeries::sample("1-D column", zb, h, 300, &u1);
     let vel = ProfileFigure {
         subtitle: "kazemi2017, d_p = 2 mm".into(),
         reference: vec![ref_u],
         sph: vec![
-            Curve::new("SPH mixing length", zs.clone(), usph.clone()),
-            Curve::new(
+            ProfileSeries::markers("SPH mixing length", zs.clone(), usph.clone()),
+            ProfileSeries::markers(
                 "SPH SPS",
                 zs.clone(),
                 zs.iter().map(|&z| 1.3 * u1(z)).collect(),
@@ -51,14 +53,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let tl = |z: f64| case.linear_shear_stress(z);
     let stress = StressFigure {
         subtitle: "kazemi2017".into(),
-        linear_law: Some(Curve::sample(
+        linear_law: Some(ProfileSeries::sample(
             "linear law ρgS0(H − z)",
             lv.drag_top,
             h,
             50,
             &tl,
         )),
-        reference: vec![Curve::sample("1-D turbulent", zb, h, 200, &|z| {
+        reference: vec![ProfileSeries::sample("1-D turbulent", zb, h, 200, &|z| {
             if z < lv.drag_top {
                 tl(z) * (z - zb) / 0.012
             } else {
@@ -66,22 +68,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         })],
         sph: vec![
-            Curve::new(
+            ProfileSeries::markers(
                 "SPH modelled τ_xz",
                 zs.clone(),
                 zs.iter().map(|&z| 0.8 * tl(z)).collect(),
             ),
-            Curve::new(
+            ProfileSeries::markers(
                 "SPH viscous",
                 zs.clone(),
                 zs.iter().map(|&z| 0.02 * tl(z)).collect(),
             ),
-            Curve::new(
+            ProfileSeries::markers(
                 "SPH resolved −ρ⟨u′w′⟩",
                 zs.clone(),
                 zs.iter().map(|&z| 0.1 * tl(z)).collect(),
             ),
-            Curve::new(
+            ProfileSeries::markers(
                 "SPH total",
                 zs.clone(),
                 zs.iter().map(|&z| 0.95 * tl(z)).collect(),
@@ -91,10 +93,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     put("c_stress.svg", stress_svg(&stress, &lv)?)?;
     let dragf = ProfileFigure {
         subtitle: String::new(),
-        reference: vec![Curve::sample("1-D drag", zb, h, 400, &|z| {
+        reference: vec![ProfileSeries::sample("1-D drag", zb, h, 400, &|z| {
             drag.acceleration(z, u1(z))
         })],
-        sph: vec![Curve::new(
+        sph: vec![ProfileSeries::markers(
             "SPH drag",
             zs.clone(),
             zs.iter()
@@ -107,10 +109,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let lm = ProfileFigure {
         subtitle: String::new(),
         reference: vec![
-            Curve::sample("Nezu–Rodi l_m", zb, h, 300, &|z| closure.length(z)),
-            Curve::new("SPS C_s Δ", vec![zb, h], vec![3e-4, 3e-4]),
+            ProfileSeries::sample("Nezu–Rodi l_m", zb, h, 300, &|z| closure.length(z)),
+            ProfileSeries::line("SPS C_s Δ", vec![zb, h], vec![3e-4, 3e-4]),
         ],
-        sph: vec![Curve::new(
+        sph: vec![ProfileSeries::markers(
             "SPH inferred",
             zs.clone(),
             zs.iter().map(|&z| 1.05 * closure.length(z)).collect(),
@@ -140,11 +142,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         average_from: Some(10.0),
     };
     put("f_discharge.svg", discharge_svg(&dis)?)?;
-    let comp =
-        |name: &str, f: f64| Curve::new(name, zs.clone(), zs.iter().map(|&z| f * tl(z)).collect());
+    let comp = |name: &str, f: f64| {
+        ProfileSeries::markers(name, zs.clone(), zs.iter().map(|&z| f * tl(z)).collect())
+    };
     let pf = PlaneFluxFigure {
         subtitle: "d_p = 4 mm".into(),
-        linear_law: Some(Curve::sample("linear law", zb, h, 50, &tl)),
+        linear_law: Some(ProfileSeries::sample("linear law", zb, h, 50, &tl)),
         reference_total: None,
         components: vec![
             comp("pressure pairs (numerical)", 0.3),

@@ -17,7 +17,7 @@
 use std::fmt;
 use std::path::Path;
 
-use crate::plots::fmt_num;
+use crate::chart::fmt_num;
 
 /// How a value is compared with its tolerance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

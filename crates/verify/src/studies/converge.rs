@@ -288,7 +288,7 @@ pub fn collect(
         series,
         reference_slopes: vec![1.0, 2.0],
     })?;
-    plots::save_svg(&out_dir.join("convergence.svg"), &svg)?;
+    crate::chart::save_svg(&out_dir.join("convergence.svg"), &svg)?;
     report.image("E_u and E_τ vs d_p", "convergence.svg");
     let md = out_dir.join("report.md");
     report.write(&md).map_err(|e| HarnessError::Io {
