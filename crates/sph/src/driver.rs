@@ -35,11 +35,11 @@ pub struct RunOptions {
     /// Polled every step; when set the run stops, checkpoints, and returns
     /// the averages so far with `interrupted = true`.
     pub stop: Option<Arc<AtomicBool>>,
-    /// VTK snapshot interval (s).
+    /// VTK snapshot interval (s), positive; `None` = no snapshots.
     pub vtk_every: Option<f64>,
     /// VTK directory (default: `checkpoint_dir`).
     pub vtk_dir: Option<PathBuf>,
-    /// Worker threads (`None` = rayon's global pool).
+    /// Worker threads, at least 1 (`None` = rayon's global pool).
     pub threads: Option<usize>,
     /// When set, the run reads this about five times per wall second and
     /// resizes its pool to that many workers (at least 1): a harness hands
@@ -158,6 +158,10 @@ struct Settings {
     t_end: f64,
     window: f64,
     density_limit: f64,
+    /// At least 1.
+    threads: Option<usize>,
+    /// Positive.
+    vtk_every: Option<f64>,
 }
 
 impl Settings {
@@ -187,10 +191,17 @@ impl Settings {
             }
             d => d.unwrap_or(DEFAULT_DENSITY_LIMIT),
         };
+        if opts.threads == Some(0) {
+            return Err(SphError::Options(
+                "RunOptions::threads = 0: must be at least 1 or None".into(),
+            ));
+        }
         Ok(Settings {
             t_end,
             window,
             density_limit,
+            threads: opts.threads,
+            vtk_every: positive("vtk_every", opts.vtk_every)?,
         })
     }
 }
@@ -372,23 +383,24 @@ pub fn run(
     opts: &RunOptions,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RunOutput, SphError> {
-    let pool = match opts.threads {
+    let set = Settings::of(case, opts)?;
+    let pool = match set.threads {
         Some(n) => Some(Arc::new(
             rayon::ThreadPoolBuilder::new()
-                .num_threads(n.max(1))
+                .num_threads(n)
                 .build()
                 .map_err(|e| SphError::Options(format!("cannot build thread pool: {e}")))?,
         )),
         None => None,
     };
-    let set = Settings::of(case, opts)?;
     let t_end = set.t_end;
     let mut lp = match &opts.checkpoint_dir {
         Some(dir) if opts.resume => Loop::resume(case, dir)?,
         _ => Loop::fresh(case, opts, set.window)?,
     };
     lp.solver.pool = pool;
-    let mut pool_threads = opts.threads.unwrap_or(0);
+    // the size of the run's own pool (`None`: rayon's global pool)
+    let mut pool_threads = set.threads;
     let n_total = lp.solver.parts.len();
     let start = Instant::now();
     let step0 = lp.solver.step;
@@ -399,8 +411,8 @@ pub fn run(
         .as_ref()
         .map(|dir| (dir, Cadence::after(t0, case.sph.checkpoint_every, false)));
     let vtk_dir = opts.vtk_dir.as_ref().or(opts.checkpoint_dir.as_ref());
-    let mut snapshots = match (vtk_dir, opts.vtk_every) {
-        (Some(dir), Some(e)) if e > 0.0 => Some((dir, Cadence::after(t0, e, true))),
+    let mut snapshots = match (vtk_dir, set.vtk_every) {
+        (Some(dir), Some(e)) => Some((dir, Cadence::after(t0, e, true))),
         _ => None,
     };
     let mut interrupted = false;
@@ -434,9 +446,9 @@ pub fn run(
             last_report = Instant::now();
             if let Some(budget) = &opts.thread_budget {
                 let want = budget.load(Ordering::Relaxed).max(1);
-                if want != pool_threads {
+                if pool_threads != Some(want) {
                     lp.solver.set_threads(want);
-                    pool_threads = want;
+                    pool_threads = Some(want);
                 }
             }
             let wall = start.elapsed().as_secs_f64();
@@ -602,6 +614,20 @@ mod options_tests {
                     ..Default::default()
                 },
                 "density_limit",
+            ),
+            (
+                RunOptions {
+                    vtk_every: Some(0.0),
+                    ..Default::default()
+                },
+                "vtk_every",
+            ),
+            (
+                RunOptions {
+                    threads: Some(0),
+                    ..Default::default()
+                },
+                "threads",
             ),
         ] {
             match run(&case, &opts, &mut |_| {}) {
