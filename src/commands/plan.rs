@@ -94,9 +94,9 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             ::verify::studies::converge::plan(&case, &s.spacings, &schemes, s.start_scale)?.0
         }
         StudyCmd::Sweep(a) => {
-            let case = a.study.options()?;
+            let (case, parameters) = a.study.options()?;
             let s = &a.study;
-            ::verify::studies::sweep::plan(&case, &s.smagorinsky, s.sph, s.start_scale)?.0
+            ::verify::studies::sweep::plan(&case, &parameters, s.sph, s.start_scale)?.0
         }
     };
     let text = plan.to_json()?;

@@ -2,18 +2,19 @@
 
 use std::path::PathBuf;
 
-use verify::studies::sweep::SweepOutcome;
+use verify::studies::sweep::{self, Parameters, SweepOutcome};
 
 use super::progress::SphBars;
 use super::{out_dir, CaseArgs, InputError, Verbosity};
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = "Examples:
-  roughbed sweep                          # 1-D: mixing length, SPS C_s = 0.1, 0.15, 0.2, laminar
-  roughbed sweep --smagorinsky 0.1,0.3
-  roughbed sweep --sph --set sph.particle_spacing=0.004   # also run every closure in SPH
+  roughbed sweep                          # 1-D: mixing length (z_m, z_m ± 2 mm), SPS C_s = 0.1, 0.15, 0.2, laminar, k-ε
+  roughbed sweep --smagorinsky 0.1,0.3 --zero-references=-0.006,-0.001
+  roughbed sweep --sph --set sph.particle_spacing=0.004   # also run every closure but k-ε in SPH
 
-E_u is measured against the mixing-length 1-D reference.")]
+Departures (Δq, ...) and E_u 1-D are against the mixing length with the case's z_m (the first
+row); with --sph, E_u SPH vs own 1-D verifies each closure against its own 1-D transient.")]
 pub struct Args {
     #[command(flatten)]
     pub study: Study,
@@ -38,6 +39,10 @@ pub struct Study {
     /// Smagorinsky constants to try.
     #[arg(long, value_delimiter = ',', default_values_t = vec![0.1, 0.15, 0.2])]
     pub smagorinsky: Vec<f64>,
+    /// Mixing-length zero references z_m (m) to try besides the case's
+    /// (default: the case's z_m ± 2 mm where valid; none with an empty value).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_name = "Z_M,...")]
+    pub zero_references: Option<Vec<String>>,
     /// Also run each closure in SPH (slow).
     #[arg(long)]
     pub sph: bool,
@@ -47,8 +52,8 @@ pub struct Study {
 }
 
 impl Study {
-    /// The checked case (exit 2 on bad input).
-    pub fn options(&self) -> anyhow::Result<physics::Case> {
+    /// The checked case and closure parameters (exit 2 on bad input).
+    pub fn options(&self) -> anyhow::Result<(physics::Case, Parameters)> {
         super::check_start_scale(self.start_scale)?;
         let case = self.case.load()?;
         if self
@@ -60,7 +65,28 @@ impl Study {
                 InputError("--smagorinsky: values must satisfy 0 < C_s <= 1".into()).into(),
             );
         }
-        Ok(case)
+        let zero_references = match &self.zero_references {
+            None => sweep::default_zero_references(&case),
+            Some(list) => {
+                let mut out = Vec::new();
+                for v in list.iter().filter(|v| !v.trim().is_empty()) {
+                    let zm: f64 = v.trim().parse().map_err(|_| {
+                        InputError(format!("--zero-references {v}: not a number (m)"))
+                    })?;
+                    sweep::mixing_length_with(&case, zm)
+                        .map_err(|e| InputError(format!("--zero-references {v}: {e}")))?;
+                    out.push(zm);
+                }
+                out
+            }
+        };
+        Ok((
+            case,
+            Parameters {
+                zero_references,
+                smagorinsky: self.smagorinsky.clone(),
+            },
+        ))
     }
 }
 
@@ -77,12 +103,12 @@ pub fn report(outcome: &SweepOutcome, json: bool, v: Verbosity) -> anyhow::Resul
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
-    let case = args.study.options()?;
+    let (case, parameters) = args.study.options()?;
     let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
     let mut bars = SphBars::new(v);
-    let outcome = verify::studies::sweep::sweep(
+    let outcome = sweep::sweep(
         &case,
-        &args.study.smagorinsky,
+        &parameters,
         args.study.sph,
         args.study.start_scale,
         &dir,

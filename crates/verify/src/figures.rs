@@ -251,6 +251,29 @@ pub fn mixing_length_svg(fig: &ProfileFigure, levels: &Levels) -> Result<String,
     profile_svg(&p)
 }
 
+/// The closure figure of `roughbed sweep`: the 1-D velocity profile of
+/// each closure over its own depth-mean velocity, u(z)/U, on one axis, so
+/// that closures whose U differs tenfold compare in shape (docs/validation.md,
+/// "Closure benchmark"). Series are drawn in the style they are given, the
+/// palette colour by position.
+pub fn velocity_ratio_svg(fig: &ProfileFigure, levels: &Levels) -> Result<String, PlotError> {
+    let mut p = ProfilePlot::new(
+        titled("Closures: velocity profiles u(z)/U", &fig.subtitle),
+        "u/U (-)",
+        "z (m)",
+    );
+    p.series = fig
+        .reference
+        .iter()
+        .enumerate()
+        .map(|(i, c)| c.clone().with_color(i))
+        .chain(fig.sph.iter().cloned())
+        .collect();
+    p.ref_lines = levels.ref_lines();
+    p.include_zero = true;
+    profile_svg(&p)
+}
+
 /// (f) Discharge q(t) of each run, the 1-D discharge and the start of the
 /// averaging window.
 pub fn discharge_svg(fig: &DischargeFigure) -> Result<String, PlotError> {
