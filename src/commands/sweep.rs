@@ -41,7 +41,12 @@ pub struct Study {
     pub smagorinsky: Vec<f64>,
     /// Mixing-length zero references z_m (m) to try besides the case's
     /// (default: the case's z_m ± 2 mm where valid; none with an empty value).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, value_name = "Z_M,...")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "Z_M,..."
+    )]
     pub zero_references: Option<Vec<String>>,
     /// Also run each closure in SPH (slow).
     #[arg(long)]

@@ -59,6 +59,8 @@ pub fn summary_units() -> serde_json::Value {
         "q_mean": "m^2/s",
         "u_mean": "m/s",
         "u_surface": "m/s",
+        "manning": "s/m^(1/3)",
+        "parameter": "m (a mixing-length row's z_m) or - (an SPS row's C_s)",
         "pressure_stress_mid": "Pa",
         "model_stress_mid": "Pa",
         "nu_numerical_mid": "m^2/s",

@@ -15,8 +15,8 @@ use crate::error::{metric, write, HarnessError};
 use crate::figures::{velocity_ratio_svg, Levels, ProfileFigure};
 use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
-use crate::plots::ProfileSeries;
 use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
+use crate::plots::ProfileSeries;
 use crate::report::{markdown_table, Report};
 use crate::schedule::{run_plans, timing, Progress};
 
@@ -455,7 +455,7 @@ pub fn collect(
     let mut notes = String::from(
         "Δx = x / x_ref − 1 against the first row, the mixing length with the case's z_m \
          (the 1-D reference). f is the Darcy friction factor 8 (u*_datum/U)², n Manning's n \
-         (docs/column.md). E_u 1-D vs ML: the row's 1-D profile against the reference, \
+         (docs/usage.md §1.2). E_u 1-D vs ML: the row's 1-D profile against the reference, \
          0 < z < H − 2h.",
     );
     if sph_runs {
