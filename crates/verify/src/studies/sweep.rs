@@ -369,9 +369,14 @@ pub fn cells(r: &SweepRow, sph_runs: bool) -> Vec<String> {
             sph_cell(r, |r| num(r.sph.as_ref().map(|m| m.e_u_closure), 4)),
             sph_cell(r, |r| num(r.sph.as_ref().map(|m| m.e_u), 4)),
             sph_cell(r, |r| {
-                r.sph
-                    .as_ref()
-                    .map(|m| if m.steady { "yes" } else { "no" }.to_string())
+                r.sph.as_ref().map(|m| {
+                    match (m.steadiness_judged, m.steady) {
+                        (false, _) => "not judged",
+                        (true, true) => "yes",
+                        (true, false) => "no",
+                    }
+                    .to_string()
+                })
             }),
             sph_cell(r, |r| num(r.cost_sph, 1)),
             sph_cell(r, |r| num(r.nu_share, 3)),
@@ -458,13 +463,19 @@ pub fn collect(
          (docs/usage.md §1.2). E_u 1-D vs ML: the row's 1-D profile against the reference, \
          0 < z < H − 2h.",
     );
+    notes.push_str(&format!(
+        " The SPS rows filter at Δ = d_p = {} m (docs/physics.md §2): their 1-D outputs \
+         change with `sph.particle_spacing`.",
+        fmt_num(case.sph.particle_spacing)
+    ));
     if sph_runs {
         notes.push_str(
             " SPH columns: E_u against the 1-D transient of the row's own closure from the \
              same start over the same window (the verification), E_u against the \
              mixing-length 1-D steady profile (the modelling result), steadiness of the \
-             discharge, wall seconds per simulated second, and the numerical viscosity of the \
-             pressure pairs over the mixing-length 1-D eddy viscosity at mid-depth \
+             discharge (\"not judged\" when the window is too short, docs/usage.md §2.1), \
+             wall seconds per simulated second, and the numerical viscosity of the pressure \
+             pairs over the mixing-length 1-D eddy viscosity at mid-depth \
              (docs/validation.md §1). — : SPH does not solve k-ε (docs/physics.md §2.1). \
              Every metric of each run is in summary.json.",
         );
