@@ -40,7 +40,7 @@ enum Command {
     Verify(commands::verify::Args),
     /// Refinement study of the SPH error against the 1-D reference.
     Converge(commands::converge::Args),
-    /// Closure benchmarking: mixing length, SPS with several C_s, laminar.
+    /// Closure benchmarking: mixing length (z_m and variants), SPS with several C_s, laminar, k-ε.
     Sweep(commands::sweep::Args),
     /// Write the independent runs of a study (verify, converge, sweep) to a plan file.
     Plan(commands::plan::Args),

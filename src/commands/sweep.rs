@@ -48,7 +48,7 @@ pub struct Study {
         value_name = "Z_M,..."
     )]
     pub zero_references: Option<Vec<String>>,
-    /// Also run each closure in SPH (slow).
+    /// Also run each closure but k-ε in SPH (slow).
     #[arg(long)]
     pub sph: bool,
     /// Start scale of the SPH runs.
