@@ -399,3 +399,47 @@ fn save_is_atomic_and_readable() {
     assert_eq!(std::fs::read_to_string(&path).unwrap(), svg);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The closure figure of `roughbed sweep`: one line per closure in the
+/// style given (the variants dashed), u/U on the x axis, no SPH markers.
+#[test]
+fn closure_velocity_ratio_figure() {
+    let z: Vec<f64> = (0..50).map(|i| -0.008 + 0.058 * i as f64 / 49.0).collect();
+    let ramp = |k: f64| {
+        z.iter()
+            .map(|&z| k * (z + 0.008) / 0.058)
+            .collect::<Vec<_>>()
+    };
+    let fig = ProfileFigure {
+        subtitle: "test case".into(),
+        reference: vec![
+            ProfileSeries::line("mixing length (U = 0.34 m/s)", z.clone(), ramp(1.25)),
+            ProfileSeries::line("mixing length variant", z.clone(), ramp(1.2))
+                .with_style(verify::chart::SeriesStyle::Dashed),
+            ProfileSeries::line("k-ε (U = 0.26 m/s)", z.clone(), ramp(1.3)),
+        ],
+        sph: Vec::new(),
+    };
+    let l = Levels {
+        surface_layer: None,
+        ..levels()
+    };
+    let svg = velocity_ratio_svg(&fig, &l).unwrap();
+    assert_has(
+        &svg,
+        &[
+            "Closures: velocity profiles u(z)/U — test case",
+            "u/U (-)",
+            "mixing length (U = 0.34 m/s)",
+            "mixing length variant",
+            "k-ε (U = 0.26 m/s)",
+            "drag-zone top",
+        ],
+    );
+    assert!(!texts(&svg).contains("H − 2h"));
+    assert!(!svg.contains("<circle"));
+    // the dashed variant differs from an all-solid drawing
+    let mut solid = fig.clone();
+    solid.reference[1].style = verify::chart::SeriesStyle::Line;
+    assert_ne!(svg, velocity_ratio_svg(&solid, &l).unwrap());
+}
