@@ -768,9 +768,9 @@ entries!(continuity_dbc_entry, continuity_dbc, (k: K, prm: &Params, grid: &Grid,
 
 /// Bonet–Lok renormalisation L_a = M_a⁻¹, M_a = Σ_b V_b (r_b − r_a) ⊗ ∇_a W_ab
 /// (symmetric 2×2, returned as [L_xx, L_xz, L_zz]) by a plain loop over a's
-/// neighbours (the reference for pass A's accumulated matrix); identity where
-/// det M_a < 0.3 (kernel-truncated free surface), where the inverse would
-/// amplify the pressure gradient of a one-sided neighbourhood.         (C.1)
+/// neighbours (the reference for pass A's accumulated matrix), faded to the
+/// identity in the kernel-truncated band under the free surface
+/// ([`invert_moment`]).                                                 (C.1)
 pub fn correction_matrix<K: Kernel>(
     k: K,
     grid: &Grid,
@@ -788,17 +788,38 @@ pub fn correction_matrix<K: Kernel>(
     invert_moment(m)
 }
 
-/// L = M⁻¹ of a moment matrix [M_xx, M_xz, M_zz], identity where
-/// det M < 0.3 (see [`correction_matrix`]). Pass A accumulates M in its
-/// neighbour loop and calls this.
+/// det M below which the correction is off (the identity): the truncated
+/// neighbourhood of the top particle rows (det M ≈ 0.25 at a flat free
+/// surface), docs/sph.md §3.
+pub const KGC_FADE_FROM: f64 = 0.5;
+/// det M from which the correction is whole, L = M⁻¹: a full support
+/// (det M = 1 up to the particle disorder).
+pub const KGC_FADE_TO: f64 = 0.9;
+
+/// L of a moment matrix [M_xx, M_xz, M_zz] (see [`correction_matrix`]):
+/// M⁻¹ where det M ≥ [`KGC_FADE_TO`], the identity where det M ≤
+/// [`KGC_FADE_FROM`], and in between I + w (M⁻¹ − I) with the smoothstep
+/// w = t² (3 − 2t), t = (det M − 0.5)/(0.9 − 0.5), so that L changes
+/// continuously as a particle moves through the truncated band under the
+/// free surface. The earlier hard switch (identity below det M = 0.3) kicked
+/// the particles crossing it, and the velocity noise it raised carried a
+/// resolved stress that left the surface layer 4–7 % slow
+/// (docs/validation.md §1, "Whole-column metrics"). Pass A accumulates M
+/// in its neighbour loop and calls this.
 #[inline(always)]
 pub fn invert_moment(m: [f64; 3]) -> [f64; 3] {
     let [mxx, mxz, mzz] = m;
     let det = mxx * mzz - mxz * mxz;
-    if det < 0.3 {
+    if det <= KGC_FADE_FROM {
         return [1.0, 0.0, 1.0];
     }
-    [mzz / det, -mxz / det, mxx / det]
+    let l = [mzz / det, -mxz / det, mxx / det];
+    if det >= KGC_FADE_TO {
+        return l;
+    }
+    let t = (det - KGC_FADE_FROM) / (KGC_FADE_TO - KGC_FADE_FROM);
+    let w = t * t * (3.0 - 2.0 * t);
+    [1.0 + w * (l[0] - 1.0), w * l[1], 1.0 + w * (l[2] - 1.0)]
 }
 
 /// What one side of a pair contributes to the pair force (one value per
@@ -1221,14 +1242,22 @@ mod tests {
         pass_wall(k, &prm, &grid, &pt, &mut f);
         pass_a(k, &prm, &grid, &pt, &mut f);
         let (mut worst_c, mut worst_plain): (f64, f64) = (0.0, 0.0);
+        let (mut deep, mut whole) = (0, 0);
         for a in 0..pt.len() {
             if pt.kind[a] != Kind::Fluid || pt.z[a] > 0.02 {
                 continue;
             }
+            deep += 1;
+            let [mxx, mxz, mzz] = f.a[a].moment;
             let l = correction_matrix(k, &grid, &pt, &f, a);
             for (lc, fl) in l.iter().zip(&f.l) {
                 assert_relative_eq!(*lc, fl[a], max_relative = 1e-12, epsilon = 1e-12);
             }
+            // exact where the correction is whole (not faded, det M ≥ 0.9)
+            if mxx * mzz - mxz * mxz < KGC_FADE_TO {
+                continue;
+            }
+            whole += 1;
             let (mut gx, mut gz) = (0.0, 0.0);
             grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
                 let dphi = -(3.0 * dx + 5.0 * dz); // φ = 3x + 5z, φ_b − φ_a
@@ -1240,11 +1269,46 @@ mod tests {
             let (cx, cz) = (l[0] * gx + l[1] * gz, l[1] * gx + l[2] * gz);
             worst_c = worst_c.max((cx - 3.0).abs()).max((cz - 5.0).abs());
         }
+        eprintln!("{whole} of {deep} deep particles with the whole correction");
+        assert!(
+            whole * 10 >= deep * 9,
+            "only {whole} of {deep} deep particles have det M ≥ {KGC_FADE_TO}"
+        );
         assert!(worst_c < 1e-9, "corrected gradient error {worst_c}");
         assert!(
             worst_plain > 1e-2,
             "plain gradient unexpectedly exact: {worst_plain}"
         );
+    }
+
+    /// The correction fades continuously from the identity (det M ≤ 0.5,
+    /// the truncated rows under the free surface) to M⁻¹ (det M ≥ 0.9): on
+    /// a sheared moment matrix swept through the band, no step of L between
+    /// neighbouring samples exceeds what the slope of M⁻¹ and the fade allow
+    /// (a switch, like the earlier one at det M = 0.3, jumps by ≈ 1 and fails).
+    #[test]
+    fn kernel_correction_fades_continuously() {
+        let at = |s: f64| invert_moment([s, 0.1 * s, 0.8 * s]); // det = 0.79 s²
+        let det = |s: f64| 0.79 * s * s;
+        let n = 20_000;
+        let (s0, s1) = (0.5, 1.3);
+        let ds = (s1 - s0) / n as f64;
+        let mut worst: f64 = 0.0;
+        for i in 0..n {
+            let (a, b) = (at(s0 + i as f64 * ds), at(s0 + (i + 1) as f64 * ds));
+            for c in 0..3 {
+                worst = worst.max((a[c] - b[c]).abs());
+            }
+        }
+        assert!(worst < 1e-3, "L jumps by {worst} over a step of {ds} in M");
+        // the ends: the identity below the band, M⁻¹ above it
+        let lo = (KGC_FADE_FROM / 0.79).sqrt() * 0.99;
+        assert_eq!(at(lo), [1.0, 0.0, 1.0]);
+        let hi = (KGC_FADE_TO / 0.79).sqrt() * 1.01;
+        assert!(det(hi) > KGC_FADE_TO);
+        let m = [hi, 0.1 * hi, 0.8 * hi];
+        let d = m[0] * m[2] - m[1] * m[1];
+        assert_eq!(at(hi), [m[2] / d, -m[1] / d, m[0] / d]);
     }
 
     /// Every field of an evaluation, as bits.
