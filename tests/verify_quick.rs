@@ -187,16 +187,28 @@ fn quick_verify_default_paper_sps_and_start_independence() {
 
     // start independence (the 1.15x run above)
     let (z, u_low) = read_profile(&dir.join("sph-default").join("profile.csv"));
-    let top = case.surface_band();
-    let keep: Vec<usize> = (0..z.len()).filter(|&k| z[k] > 0.0 && z[k] < top).collect();
-    let a: Vec<f64> = keep.iter().map(|&k| up.output.profile.u[k]).collect();
-    let b: Vec<f64> = keep.iter().map(|&k| u_low[k]).collect();
-    let diff = verify::metrics::relative_l2(&a, &b).unwrap();
-    // Tolerance: the CI bound on E_u — two runs that each satisfy it against
-    // the same reference must not differ from each other by more.
+    let u_up = &up.output.profile.u;
+    let band = case.surface_band();
+    let compare = |top: f64| {
+        // bins with samples in both runs (a top bin can be empty in one)
+        let keep: Vec<usize> = (0..z.len())
+            .filter(|&k| z[k] > 0.0 && z[k] < top && u_low[k].is_finite() && u_up[k].is_finite())
+            .collect();
+        let a: Vec<f64> = keep.iter().map(|&k| u_up[k]).collect();
+        let b: Vec<f64> = keep.iter().map(|&k| u_low[k]).collect();
+        verify::metrics::relative_l2(&a, &b).unwrap()
+    };
+    // Tolerance: the CI bounds on E_u (band) and on the whole-column E_u —
+    // two runs that each satisfy one against the same reference must not
+    // differ from each other by more.
+    let (diff, diff_col) = (compare(band), compare(depth));
     assert!(
         diff <= case.verify.e_u,
-        "profiles from 0.85x and 1.15x differ by {diff} (relative L2)"
+        "profiles from 0.85x and 1.15x differ by {diff} (relative L2, 0 < z < H - 2h)"
+    );
+    assert!(
+        diff_col <= case.verify.e_u_column,
+        "profiles from 0.85x and 1.15x differ by {diff_col} over the whole column"
     );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -206,6 +206,9 @@ pub struct Fields {
     /// (padded; identity for walls, where M_a is near singular, or with the
     /// correction off — then ½(L_a + L_b)∇W is ∇W to the bit).
     pub l: [Vec<f64>; 3],
+    /// Free-surface factor of the Lo–Shao term, c_a = 2/tr M_a in [1, 2]
+    /// (padded; 1 for walls or without the moment matrix), docs/sph.md §3.
+    pub cv: Vec<f64>,
     /// Du/Dt (m/s²), fluid only.
     pub acc: Vec<[f64; 2]>,
     /// Pass B's per-stripe sums (kept to reuse their memory).
@@ -278,6 +281,7 @@ impl Fields {
             &self.l[0],
             &self.l[1],
             &self.l[2],
+            &self.cv,
         ];
         for v in all {
             assert!(v.len() >= n + LANES, "unpadded field");
@@ -412,6 +416,7 @@ pub fn prepare(pt: &Particles, f: &mut Fields) {
     for v in f.ts.iter_mut() {
         padded(v, pt.len(), 0.0);
     }
+    padded(&mut f.cv, pt.len(), 1.0);
 }
 
 /// The vector lanes this CPU has, best first (checked once).
@@ -646,6 +651,12 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
         for (v, lc) in f.l.iter_mut().zip(l) {
             v[a] = lc;
         }
+        f.cv[a] = if prm.kgc && pt.kind[a] == Kind::Fluid {
+            let [mxx, _, mzz] = f.a[a].moment;
+            (2.0 / (mxx + mzz)).clamp(1.0, 2.0)
+        } else {
+            1.0
+        };
     }
     f.stress.resize(n, [0.0; 3]);
     let closure = prm.closure;
@@ -835,6 +846,7 @@ struct Side<V> {
     w: V,
     ts: [V; 3],
     l: [V; 3],
+    cv: V,
 }
 
 impl Fields {
@@ -859,6 +871,7 @@ impl Fields {
                 s.splat(self.l[1][a]),
                 s.splat(self.l[2][a]),
             ],
+            cv: s.splat(self.cv[a]),
         }
     }
 
@@ -883,6 +896,7 @@ impl Fields {
                 s.load(lanes(&self.l[1], j)),
                 s.load(lanes(&self.l[2], j)),
             ],
+            cv: s.load(lanes(&self.cv, j)),
         }
     }
 }
@@ -961,7 +975,7 @@ fn pair_terms<S: Lanes>(
     // 4 ν0 r² / ((ρ_a + ρ_b)(r² + η²))
     let num = s.mul(s.splat(4.0 * prm.nu0), r2);
     let den = s.mul(s.add(sa.rho, sb.rho), s.add(r2, s.splat(prm.eta2)));
-    let visc = s.div(num, den);
+    let visc = s.mul(s.div(num, den), s.mul(s.splat(0.5), s.add(sa.cv, sb.cv)));
     let t = |i: usize| s.add(sa.ts[i], sb.ts[i]);
     // pressure gradient direction ½(L_a + L_b)∇W (C.1), which keeps the
     // pair force antisymmetric for the symmetric form; ∇W to the bit where
