@@ -30,7 +30,8 @@
 //! pass B (every fluid particle a):
 //!   Du_a/Dt = Σ_b f_ab + g + τ_d,a/ρ_a                                  paper eq 9 (B.1)
 //!   f_ab    = −m_b Π_ab ∇_a W_ab                                       pressure      (B.2)
-//!           + m_b 4 ν0 (r_ab·∇_a W_ab) u_ab / ((ρ_a + ρ_b)(r_ab² + η²))   Lo–Shao   (B.3)
+//!           + m_b 4 ν0 c̄_ab (r_ab·∇_a W_ab) u_ab / ((ρ_a + ρ_b)(r_ab² + η²))   Lo–Shao (B.3)
+//!   c̄_ab = ½ (c_a + c_b),  c_a = clamp(2 / tr M_a, 1, 2)   (free-surface factor)   (B.7)
 //!           + m_b (τ_a/ρ_a² + τ_b/ρ_b²)·∇_a W_ab                      closure       (B.4)
 //!   Π_ab = P_a/ρ_a² + P_b/ρ_b²            (paper)
 //!        = (P_b − P_a)/(ρ_a ρ_b)          (difference)
@@ -972,7 +973,7 @@ fn pair_terms<S: Lanes>(
         s.add(sa.pr, sb.pr)
     };
     let npi = s.sub(s.splat(0.0), pi);
-    // 4 ν0 r² / ((ρ_a + ρ_b)(r² + η²))
+    // 4 ν0 c̄_ab r² / ((ρ_a + ρ_b)(r² + η²)), c̄_ab of (B.7)
     let num = s.mul(s.splat(4.0 * prm.nu0), r2);
     let den = s.mul(s.add(sa.rho, sb.rho), s.add(r2, s.splat(prm.eta2)));
     let visc = s.mul(s.div(num, den), s.mul(s.splat(0.5), s.add(sa.cv, sb.cv)));
