@@ -15,7 +15,8 @@
 //!   and carries at least 10× the pressure-pair share of mid-depth shear —
 //!   the counter-example the default scheme fixes;
 //! * the SPS closure carries far less modelled stress than the mixing length
-//!   (ratio < 0.2 at mid-depth);
+//!   (ratio < 0.2 at mid-depth), and its run follows the 1-D SPS transient
+//!   within `verify.e_u_closure`;
 //! * started from above (1.15× the 1-D profile) the default scheme ends with
 //!   the same averaged profile as from below (0.85×, the default start);
 //! * a deliberately wrong SPH configuration (bed drag switched off in SPH
@@ -184,6 +185,16 @@ fn quick_verify_default_paper_sps_and_start_independence() {
         ratio < 0.2,
         "SPS / mixing-length modelled stress at mid-depth = {ratio}"
     );
+    // SPS against its own closure's 1-D transient (docs/validation.md §6d),
+    // gated at `verify.e_u_closure`; against the mixing-length reference it
+    // is far off (the modelling result, not a verification failure)
+    let own = metric(sps, "e_u_closure");
+    assert!(
+        own.is_finite() && own <= case.verify.e_u_closure,
+        "SPS vs the 1-D SPS transient: E_u {own} > {}",
+        case.verify.e_u_closure
+    );
+    assert!(metric(sps, "e_u") > 2.0 * own);
 
     // start independence (the 1.15x run above)
     let (z, u_low) = read_profile(&dir.join("sph-default").join("profile.csv"));

@@ -320,6 +320,9 @@ pub struct VerifySettings {
     /// Max pointwise |u_sph − u_1d| / u_1d over the bins of the whole
     /// column (-), docs/validation.md §1.
     pub max_deviation: f64,
+    /// Max E_u of a run whose closure is not the reference's, against the
+    /// 1-D transient of its own closure (-), docs/validation.md §6d.
+    pub e_u_closure: f64,
 }
 
 /// A complete, validated case.
@@ -866,6 +869,7 @@ impl Case {
             steadiness: r.num("verify.steadiness", Open(0.0), Closed(10.0), "-")?,
             e_u_column: r.num("verify.e_u_column", Open(0.0), Closed(10.0), "-")?,
             max_deviation: r.num("verify.max_deviation", Open(0.0), Closed(10.0), "-")?,
+            e_u_closure: r.num("verify.e_u_closure", Open(0.0), Closed(10.0), "-")?,
         };
         let name = r.string("name")?;
         if name.is_empty()

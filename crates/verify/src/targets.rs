@@ -155,17 +155,28 @@ pub const E_U_CLOSURE: f64 = 0.05;
 
 /// The per-closure verification of the runs given (label, metrics): those
 /// whose closure is not the reference's (the mixing-length runs are gated by
-/// [`verify_checks`]); E_u against its own closure's 1-D transient, reported
-/// as a target.
-pub fn closure_checks<'a>(runs: impl IntoIterator<Item = (&'a str, &'a RunMetrics)>) -> Vec<Check> {
+/// [`verify_checks`]); E_u against its own closure's 1-D transient, gated
+/// at `verify.e_u_closure` of the case (a regression gate) and reported
+/// against its target.
+pub fn closure_checks<'a>(
+    case: &Case,
+    runs: impl IntoIterator<Item = (&'a str, &'a RunMetrics)>,
+) -> Vec<Check> {
     runs.into_iter()
-        .map(|(label, m)| {
-            Check::at_most(
-                format!("E_u vs own-closure 1-D transient, {label}"),
-                m.e_u_closure,
-                E_U_CLOSURE,
-            )
-            .target()
+        .flat_map(|(label, m)| {
+            [
+                Check::at_most(
+                    format!("E_u vs own-closure 1-D transient, {label} (regression gate)"),
+                    m.e_u_closure,
+                    case.verify.e_u_closure,
+                ),
+                Check::at_most(
+                    format!("E_u vs own-closure 1-D transient, {label}"),
+                    m.e_u_closure,
+                    E_U_CLOSURE,
+                )
+                .target(),
+            ]
         })
         .collect()
 }

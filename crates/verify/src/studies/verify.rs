@@ -276,7 +276,7 @@ fn build_report(
         .iter()
         .filter(|x| x.case.turbulence != reference.turbulence)
         .map(|x| (x.label.as_str(), &x.metrics));
-    for c in crate::targets::closure_checks(other_closures) {
+    for c in crate::targets::closure_checks(case, other_closures) {
         r.check(c);
     }
     let headers = [
