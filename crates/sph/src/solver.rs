@@ -32,7 +32,7 @@
 //! first evaluation of a step (after pass A for the symplectic step), so
 //! they reuse its fields.
 
-use physics::{Case, Integrator, KernelKind, PressureGradient};
+use physics::{Case, Integrator, KernelKind};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -608,11 +608,6 @@ impl Solver {
             });
         }
         planes.samples += 1;
-    }
-
-    /// Is this a pressure scheme that is blind to the hydrostatic pressure?
-    pub fn split(&self) -> bool {
-        self.prm.pg == PressureGradient::HydrostaticSplit
     }
 }
 
