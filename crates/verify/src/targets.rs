@@ -322,16 +322,18 @@ mod tests {
             .with_overrides(&["sph.particle_spacing=0.004"])
             .unwrap();
         let (g_col, g_max) = (case.verify.e_u_column, case.verify.max_deviation);
-        // inside the regression gates, outside the 4 mm targets: passes, with
-        // the targets reported as missed
-        let m = metrics(0.5 * (g_col + 0.03), 0.5 * (g_max + 0.05), -0.06);
+        // the whole-column E_u is gated at its 4 mm target (docs/validation.md
+        // §1); the largest deviation has a regression gate above its target
+        assert_eq!(g_col, 0.03);
+        assert!(g_max > 0.05);
+        // inside the gates, the deviation outside its 4 mm target: passes,
+        // with that target (and the top bin's) reported as missed
+        let m = metrics(0.9 * g_col, 0.5 * (g_max + 0.05), -0.06);
         let c = verify_checks(&case, &m);
         assert!(crate::report::reasons(&c).is_empty(), "{c:?}");
-        for name in [
-            "E_u whole column target",
-            "largest |u − u_1d|/u_1d target",
-            "|top-bin deviation|",
-        ] {
+        let t = find(&c, "E_u whole column target");
+        assert!(!t.gate && t.passed, "{t:?}");
+        for name in ["largest |u − u_1d|/u_1d target", "|top-bin deviation|"] {
             let t = find(&c, name);
             assert!(!t.gate && !t.passed, "{t:?}");
         }
