@@ -723,18 +723,13 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                     }
                     Kind::Wall => PassA::default(),
                 };
-                let lm = if prm.kgc && fluid {
-                    invert_moment(o[i].moment)
+                let (lm, c) = if prm.kgc && fluid {
+                    (invert_moment(o[i].moment), surface_factor(o[i].moment))
                 } else {
-                    [1.0, 0.0, 1.0]
+                    ([1.0, 0.0, 1.0], 1.0)
                 };
                 (l0[i], l1[i], l2[i]) = (lm[0], lm[1], lm[2]);
-                cv[i] = if prm.kgc && fluid {
-                    let [mxx, _, mzz] = o[i].moment;
-                    (2.0 / (mxx + mzz)).clamp(1.0, 2.0)
-                } else {
-                    1.0
-                };
+                cv[i] = c;
                 st[i] = if fluid && !laminar {
                     closure.stress_per_density(pt.z[a], o[i].grad)
                 } else {
@@ -875,6 +870,14 @@ pub const KGC_FADE_FROM: f64 = 0.5;
 /// det M from which the correction is whole, L = M⁻¹: a full support
 /// (det M = 1 up to the particle disorder).
 pub const KGC_FADE_TO: f64 = 0.9;
+
+/// The free-surface factor c = clamp(2 / tr M, 1, 2) of the Lo–Shao term
+/// (B.7) from a moment matrix [M_xx, M_xz, M_zz]: 1 on a full support,
+/// up to 2 where the kernel is truncated (docs/sph.md §3).
+#[inline(always)]
+pub fn surface_factor(m: [f64; 3]) -> f64 {
+    (2.0 / (m[0] + m[2])).clamp(1.0, 2.0)
+}
 
 /// L of a moment matrix [M_xx, M_xz, M_zz] (see [`correction_matrix`]):
 /// M⁻¹ where det M ≥ [`KGC_FADE_TO`], the identity where det M ≤

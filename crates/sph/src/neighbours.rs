@@ -369,19 +369,7 @@ impl Grid {
     #[inline(always)]
     pub fn stencil(&self, xa: f64, za: f64, forward_of: Option<usize>) -> Stencil<'_> {
         let (ix, iz) = self.cell_coords(xa, za);
-        let (runs, nr) = &self.runs[ix];
-        let (row_lo, clip) = match forward_of {
-            Some(a) => (iz, a + 1),
-            None => (iz.saturating_sub(REACH), 0),
-        };
-        Stencil {
-            grid: self,
-            runs: &runs[..*nr],
-            row_lo,
-            row_hi: (iz + REACH).min(self.ncz - 1),
-            own_row: iz,
-            clip,
-        }
+        self.stencil_in(ix, iz, forward_of)
     }
 
     /// [`Grid::stencil`] of particle a at (xa, za), from the cell the grid
@@ -394,6 +382,12 @@ impl Grid {
         let (ix, iz) = (ix as usize, iz as usize);
         debug_assert_eq!((ix, iz), self.cell_coords(xa, za), "moved since the build");
         let _ = (xa, za);
+        self.stencil_in(ix, iz, forward_of)
+    }
+
+    /// The stencil of cell (ix, iz) ([`Grid::stencil`]).
+    #[inline(always)]
+    fn stencil_in(&self, ix: usize, iz: usize, forward_of: Option<usize>) -> Stencil<'_> {
         let (runs, nr) = &self.runs[ix];
         let (row_lo, clip) = match forward_of {
             Some(a) => (iz, a + 1),
