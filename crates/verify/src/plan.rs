@@ -23,7 +23,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HarnessError;
 use crate::measure::{Reference, RunMetrics, RunResult};
-use crate::schedule::{cross_check, Progress, RunPlan};
+use crate::schedule::{cross_check, run_plans, Progress, RunPlan};
 use crate::studies::{converge, sweep, verify};
 
 /// Format version of plan and result files; a file of another version is
@@ -302,6 +302,24 @@ impl StudyPlan {
                 out_dir: r.out_dir.as_ref().map(|d| dir.join(d)),
             })
             .collect()
+    }
+
+    /// Every run of the plan on this machine, side by side on a pool of
+    /// `threads` ([`run_plans`]), results in plan order.
+    pub fn run_here(
+        &self,
+        reference: &Reference,
+        dir: &Path,
+        threads: Option<usize>,
+        progress: &mut Progress,
+    ) -> Result<Vec<RunResult>, HarnessError> {
+        run_plans(
+            &self.run_plans(dir, threads),
+            &self.order,
+            reference,
+            threads,
+            progress,
+        )
     }
 
     /// The plan as JSON; refuses (an error, not a file that reads back

@@ -15,7 +15,7 @@ use crate::metrics;
 use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
 use crate::plots::{self, ConvergencePlot, ConvergenceSeries};
 use crate::report::{markdown_table, Check, Report};
-use crate::schedule::{run_plans, timing, Progress, Scheme};
+use crate::schedule::{timing, Progress, Scheme};
 use crate::targets::{converge_checks, CostRow};
 
 /// One row of a refinement study.
@@ -79,13 +79,7 @@ pub fn converge(
     progress: &mut Progress,
 ) -> Result<ConvergeOutcome, HarnessError> {
     let (plan, reference) = plan(case, spacings, schemes, start_scale)?;
-    let runs = run_plans(
-        &plan.run_plans(out_dir, threads),
-        &plan.order,
-        &reference,
-        threads,
-        progress,
-    )?;
+    let runs = plan.run_here(&reference, out_dir, threads, progress)?;
     let labels: Vec<String> = schemes.iter().map(|s| s.label.clone()).collect();
     collect(case, spacings, &labels, start_scale, out_dir, &runs)
 }

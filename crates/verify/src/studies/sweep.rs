@@ -18,7 +18,7 @@ use crate::metrics;
 use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
 use crate::plots::ProfileSeries;
 use crate::report::{markdown_table, Report};
-use crate::schedule::{run_plans, timing, Progress};
+use crate::schedule::{timing, Progress};
 
 /// Shift of the default mixing-length variants from the case's z_m (m):
 /// `roughbed sweep` without `--zero-references` adds z_m ± 2 mm
@@ -429,13 +429,7 @@ pub fn sweep(
     let Study::Sweep { closures, .. } = &plan.study else {
         unreachable!("plan() makes a sweep plan")
     };
-    let runs = run_plans(
-        &plan.run_plans(out_dir, threads),
-        &plan.order,
-        &reference,
-        threads,
-        progress,
-    )?;
+    let runs = plan.run_here(&reference, out_dir, threads, progress)?;
     collect(case, closures, sph_runs, out_dir, &reference, &runs)
 }
 

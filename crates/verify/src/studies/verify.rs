@@ -14,7 +14,7 @@ use crate::figures::write_figures;
 use crate::measure::{Reference, RunResult};
 use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
 use crate::report::Report;
-use crate::schedule::{quick_case, run_plans, timing, Progress, PAPER_SCHEME};
+use crate::schedule::{quick_case, timing, Progress, PAPER_SCHEME};
 use crate::targets::verify_checks;
 
 /// Options of [`verify`].
@@ -72,13 +72,7 @@ pub fn verify(
     let Study::Verify { case, .. } = &plan.study else {
         unreachable!("plan() makes a verify plan")
     };
-    let runs = run_plans(
-        &plan.run_plans(&opts.out_dir, opts.threads),
-        &plan.order,
-        &reference,
-        opts.threads,
-        progress,
-    )?;
+    let runs = plan.run_here(&reference, &opts.out_dir, opts.threads, progress)?;
     let wall_seconds = t0.elapsed().as_secs_f64();
     collect(
         case,
