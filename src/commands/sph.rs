@@ -185,8 +185,11 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     };
     let mut sets = Vec::new();
     if let Some(i) = &args.init {
-        if i != "rest" && i != "column" {
-            return Err(InputError(format!("--init {i}: expected `rest` or `column`")).into());
+        // the values of sph.init, spelt by the case schema
+        let names: Vec<String> = physics::Init::ALL.iter().map(|v| v.name()).collect();
+        if !names.contains(i) {
+            let expected = names.join("` or `");
+            return Err(InputError(format!("--init {i}: expected `{expected}`")).into());
         }
         sets.push(format!("sph.init={i}"));
     }
@@ -508,4 +511,26 @@ fn write_pvd(dir: &std::path::Path) -> anyhow::Result<()> {
     }
     x.push_str("  </Collection>\n</VTKFile>\n");
     write_file(&dir.join("particles.pvd"), x.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The help's value name of `--init` lists the values of `sph.init`, as
+    /// the case schema spells them (clap takes a constant there).
+    #[test]
+    fn init_value_name_lists_the_case_values() {
+        let cmd = <super::Args as clap::Args>::augment_args(clap::Command::new("sph"));
+        let init = cmd
+            .get_arguments()
+            .find(|a| a.get_id() == "init")
+            .expect("--init");
+        let shown: Vec<String> = init
+            .get_value_names()
+            .expect("a value name")
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let names: Vec<String> = physics::Init::ALL.iter().map(|v| v.name()).collect();
+        assert_eq!(shown, vec![names.join("|")]);
+    }
 }

@@ -1,0 +1,193 @@
+//! The case schema: its sections and fields, each with its unit, and where
+//! each value came from.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use super::grain::DERIVED;
+use super::{
+    Init, Integrator, KernelCorrection, KernelKind, PressureGradient, TurbulenceModel, WallKind,
+};
+
+/// `[flow]`: the water column.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flow {
+    /// H (m): free-surface level above the datum z = 0.
+    pub depth: f64,
+    /// S0 (-): bed slope.
+    pub slope: f64,
+    /// ν0 (m²/s): kinematic viscosity.
+    pub viscosity: f64,
+    /// ρ0 (kg/m³): reference density.
+    pub density: f64,
+    /// g (m/s²): gravitational acceleration.
+    pub gravity: f64,
+}
+
+/// `[bed]`: the rough bed and its drag zone.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Bed {
+    /// z_b (m): bed level (no-slip wall of the models).
+    pub level: f64,
+    /// d_s (m): grain diameter.
+    pub grain_diameter: f64,
+    /// C_d (-): drag coefficient of the grains (0 switches drag off).
+    pub drag_coefficient: f64,
+    /// R_k (m): drag-zone thickness above z_b.
+    pub roughness_height: f64,
+}
+
+impl Bed {
+    /// z_b + R_k (m): top of the drag zone (exclusive), docs/physics.md §1.
+    /// The one definition: [`Case::drag_top`] and the closures' `Drag::top`
+    /// (which is built from the case) are this.
+    pub fn drag_top(&self) -> f64 {
+        self.level + self.roughness_height
+    }
+}
+
+/// `[turbulence]`: the closure and its constants.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Turbulence {
+    /// Closure used by both models.
+    pub model: TurbulenceModel,
+    /// κ (-): von Kármán constant.
+    pub kappa: f64,
+    /// z_m (m): zero reference of the mixing length.
+    pub zero_reference: f64,
+    /// C_s (-): Smagorinsky constant.
+    pub smagorinsky: f64,
+    /// C_I (-): isotropic SPS constant.
+    pub ci: f64,
+}
+
+/// `[column]`: numerics of the 1-D model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ColumnSettings {
+    /// Number of finite-volume cells over z_b..H (-).
+    pub cells: usize,
+    /// Grid clustering strength towards the bed and the drag-zone edge (-); 0 = uniform.
+    pub stretching: f64,
+    /// Newton stopping tolerance on the scaled residual norm (-).
+    pub tolerance: f64,
+}
+
+/// `[sph]`: numerics of the SPH model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SphSettings {
+    /// d_p (m): particle spacing.
+    pub particle_spacing: f64,
+    /// Kernel function.
+    pub kernel: KernelKind,
+    /// h / d_p (-).
+    pub smoothing_ratio: f64,
+    /// c0 (m/s): numerical speed of sound.
+    pub sound_speed: f64,
+    /// L (m): periodic domain length.
+    pub length: f64,
+    /// Wall treatment.
+    pub wall: WallKind,
+    /// δ of δ-SPH density diffusion (-); 0 = off.
+    pub density_diffusion: f64,
+    /// Pressure-gradient scheme.
+    pub pressure_gradient: PressureGradient,
+    /// Particle-shifting coefficient (-); 0 = off.
+    pub shifting: f64,
+    /// β (-): fraction of the hydrostatic pressure ρ0 g (H − z) removed by
+    /// `pressure_gradient = "hydrostatic-split"` (1 = the full split).
+    pub split_fraction: f64,
+    /// Kernel gradient correction of the pressure term.
+    pub kernel_correction: KernelCorrection,
+    /// Courant number (-).
+    pub cfl: f64,
+    /// Time integrator.
+    pub integrator: Integrator,
+    /// Initial state.
+    pub init: Init,
+    /// Scale of the 1-D profile for `init = "column"` (-).
+    pub init_scale: f64,
+    /// (s) physical end time.
+    pub t_end: f64,
+    /// (s) time at which averaging starts.
+    pub average_from: f64,
+    /// (s) sampling interval of the averages.
+    pub sample_every: f64,
+    /// (s) physical time between checkpoints.
+    pub checkpoint_every: f64,
+}
+
+/// `[verify]`: tolerances of the cross-check harness.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VerifySettings {
+    /// Max relative L2 velocity error E_u (-).
+    pub e_u: f64,
+    /// Max relative L2 error of the plane-flux total stress E_τ (-).
+    pub e_tau: f64,
+    /// Max relative discharge trend over the averaging window (-).
+    pub steadiness: f64,
+    /// Max relative L2 velocity error over the whole water column
+    /// 0 < z < H (-), docs/validation.md §1.
+    pub e_u_column: f64,
+    /// Max pointwise |u_sph − u_1d| / u_1d over the bins of the whole
+    /// column (-), docs/validation.md §1.
+    pub max_deviation: f64,
+    /// Max E_u of a run whose closure is not the reference's, against the
+    /// 1-D transient of its own closure (-), docs/validation.md §6d.
+    pub e_u_closure: f64,
+}
+
+/// A complete, validated case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Short name (used for output directories).
+    pub name: String,
+    /// One-line description.
+    pub description: String,
+    pub flow: Flow,
+    pub bed: Bed,
+    pub turbulence: Turbulence,
+    pub column: ColumnSettings,
+    pub sph: SphSettings,
+    pub verify: VerifySettings,
+    /// Where each key's value came from (`file:line`, `--set ...`), for the
+    /// messages of checks made after parsing ([`Case::check_sph`]). Not part
+    /// of the case's value: ignored by `==`, not serialised.
+    #[serde(skip)]
+    pub origins: KeyOrigins,
+}
+
+/// Where each key's value came from, for error messages.
+pub(super) type Origins = BTreeMap<String, String>;
+
+/// [`Origins`] that compare equal whatever they hold (a case's value does
+/// not depend on where it was written).
+#[derive(Debug, Clone, Default)]
+pub struct KeyOrigins(pub(super) Origins);
+
+impl PartialEq for KeyOrigins {
+    fn eq(&self, _: &KeyOrigins) -> bool {
+        true
+    }
+}
+
+impl KeyOrigins {
+    /// Whether `key` was derived from `bed.grain_diameter`
+    /// ([`derive_bed_from_grain`]) rather than given.
+    pub fn is_derived(&self, key: &str) -> bool {
+        self.0.get(key).is_some_and(|o| o.starts_with(DERIVED))
+    }
+
+    /// Origin of `key`, or "default (paper case)" for a key the case file did
+    /// not set.
+    pub fn of(&self, key: &str) -> String {
+        origin_of(&self.0, key)
+    }
+}
+
+pub(super) fn origin_of(origins: &Origins, key: &str) -> String {
+    origins
+        .get(key)
+        .cloned()
+        .unwrap_or_else(|| "default (paper case)".into())
+}
