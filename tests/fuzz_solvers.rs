@@ -18,7 +18,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use physics::{Case, BUNDLED_CASES};
+use physics::Case;
 use proptest::prelude::*;
 
 thread_local! {
@@ -56,9 +56,9 @@ where
     println!("{name}: {n} inputs tried, 0 failures");
 }
 
-fn bundled(name: &str) -> Case {
-    let (_, text) = BUNDLED_CASES.iter().find(|(n, _)| *n == name).unwrap();
-    Case::from_toml(text, name, &[]).unwrap()
+/// The two bundled base cases the fuzzers vary.
+fn bases() -> [Case; 2] {
+    ["kazemi2017", "laminar"].map(|n| Case::bundled(n, &[]).unwrap().unwrap())
 }
 
 /// An error message must say something, and not an unexplained NaN.
@@ -204,7 +204,7 @@ fn column_solver_fuzz() {
         0u8..4,
         -8.0f64..1.0,
     );
-    let cases = [bundled("kazemi2017"), bundled("laminar")];
+    let cases = bases();
     let rejected = Cell::new(0usize);
     let (solved, failed) = (Cell::new(0usize), Cell::new(0usize));
     fuzz(
@@ -373,7 +373,7 @@ const WILD_SPH: &[(&str, [&str; 4])] = &[
 const STEPS: f64 = 30.0;
 
 fn sph_case(inp: &SphInput) -> Result<Case, String> {
-    let base = [bundled("kazemi2017"), bundled("laminar")][inp.base].clone();
+    let base = bases()[inp.base].clone();
     let height = base.column_height();
     let dp = inp.spacing_frac * height / 10.0;
     let c0 = base.sph.sound_speed * inp.sound;

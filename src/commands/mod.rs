@@ -113,8 +113,8 @@ impl CaseArgs {
         let case = match &self.case {
             // A bundled case name (`roughbed column laminar`) when no such file exists.
             Some(p) if !p.exists() && bundled(p).is_some() => {
-                let (name, text) = bundled(p).expect("checked");
-                Case::from_toml(text, &format!("bundled case {name}"), &sets)?
+                let name = bundled(p).expect("checked");
+                Case::bundled(name, &sets).expect("a bundled case")?
             }
             Some(p) => Case::from_file(p, &sets)?,
             None => Case::from_toml(physics::PAPER_CASE_TOML, "embedded paper case", &sets)?,
@@ -130,9 +130,10 @@ impl CaseArgs {
     }
 }
 
-/// The bundled case whose name is `p` (a bare name, no directory or extension).
-fn bundled(p: &Path) -> Option<(&'static str, &'static str)> {
-    physics::bundled_case(p.to_str()?)
+/// The name of the bundled case that `p` names (a bare name, no directory
+/// or extension).
+fn bundled(p: &Path) -> Option<&'static str> {
+    physics::bundled_case(p.to_str()?).map(|(name, _)| name)
 }
 
 /// Output directory: `--out DIR` or `out/<command>-<case>`, created if missing.

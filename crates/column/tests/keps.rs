@@ -8,8 +8,6 @@ use physics::Case;
 
 /// C_μ of the standard constants.
 const C_MU: f64 = 0.09;
-/// κ of the log law the test compares with (docs/physics.md §2).
-const KAPPA: f64 = 0.41;
 
 fn keps(base: &Case, sets: &[&str]) -> Case {
     let mut all = vec!["turbulence.model=k-epsilon"];
@@ -47,12 +45,9 @@ fn log_slope(case: &Case, s: &Steady, lo: f64, hi: f64) -> (f64, usize) {
         .filter(|(z, _)| **z - zb > lo && **z - zb < hi)
         .map(|(z, u)| ((z - zb).ln(), *u))
         .collect();
-    let m = pts.len() as f64;
-    let mx = pts.iter().map(|p| p.0).sum::<f64>() / m;
-    let my = pts.iter().map(|p| p.1).sum::<f64>() / m;
-    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    (sxy / sxx, pts.len())
+    let (x, u): (Vec<f64>, Vec<f64>) = pts.iter().copied().unzip();
+    let (slope, _) = physics::numeric::fit_line(&x, &u).expect("points spread in z");
+    (slope, pts.len())
 }
 
 /// (a) Log law. In the inner layer of the smooth-wall channel,
@@ -76,10 +71,12 @@ fn log_law_slope_in_the_inner_layer() {
         let hp = case.column_height();
         let (inner, n_in) = log_slope(&case, &s, 300.0 * nu / us, 0.05 * hp);
         let (outer, n_out) = log_slope(&case, &s, 0.1 * hp, 0.5 * hp);
-        let (ri, ro) = (inner / (us / KAPPA), outer / (us / KAPPA));
+        // κ of the log law the test compares with: the case's (docs/physics.md §2)
+        let kappa = case.turbulence.kappa;
+        let (ri, ro) = (inner / (us / kappa), outer / (us / kappa));
         println!(
-            "{cells} cells ({} after the wall merge): inner slope / (u*/0.41) = {ri:.4} \
-             ({n_in} points), 0.1-0.5 H' slope / (u*/0.41) = {ro:.4} ({n_out} points), \
+            "{cells} cells ({} after the wall merge): inner slope / (u*/κ) = {ri:.4} \
+             ({n_in} points), 0.1-0.5 H' slope / (u*/κ) = {ro:.4} ({n_out} points), \
              q = {:.6e} m^2/s",
             s.grid.cells(),
             s.summary.q

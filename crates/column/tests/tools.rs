@@ -47,12 +47,9 @@ fn rating_points_equal_single_solves() {
 /// the tolerance 1e-4 leaves margin but fails for any wrong factor.
 #[test]
 fn laminar_rating_matches_the_analytic_discharge() {
-    let case = Case::from_toml(
-        physics::bundled_case("laminar").unwrap().1,
-        "laminar",
-        &["flow.depth=0.02"],
-    )
-    .unwrap();
+    let case = Case::bundled("laminar", &["flow.depth=0.02"])
+        .unwrap()
+        .unwrap();
     let depths = [0.004, 0.008, 0.012, 0.016, 0.02];
     for p in rating_curve(&case, &depths).unwrap() {
         let h = p.depth - case.bed.level;

@@ -637,11 +637,6 @@ pub fn collect_file(plan_file: &Path) -> Result<Outcome, PlanError> {
 mod tests {
     use super::*;
 
-    fn laminar() -> Case {
-        let (_, text) = physics::bundled_case("laminar").expect("bundled laminar case");
-        Case::from_toml(text, "laminar", &[]).unwrap()
-    }
-
     /// A plan reads back as written (cases equal, the same JSON), a plan of
     /// another format is refused naming it, and an index outside the plan
     /// is refused before any work (docs/usage.md §3.2).
@@ -655,7 +650,8 @@ mod tests {
             paper: true,
             sps: false,
         };
-        let (plan, _) = verify::plan(&laminar(), &opts).unwrap();
+        let (plan, _) =
+            verify::plan(&Case::bundled("laminar", &[]).unwrap().unwrap(), &opts).unwrap();
         let text = plan.to_json().unwrap();
         let back = StudyPlan::from_json(&text, Path::new("p.json")).unwrap();
         assert_eq!(back.runs.len(), 2);
@@ -741,7 +737,7 @@ mod tests {
             plan_hash: "h".into(),
             index: 0,
             label: "l".into(),
-            case: laminar(),
+            case: Case::bundled("laminar", &[]).unwrap().unwrap(),
             start_scale: 1.0,
             average_from: x,
             metrics,

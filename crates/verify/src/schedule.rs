@@ -320,16 +320,11 @@ fn run_one(
 mod tests {
     use super::*;
 
-    fn laminar() -> Case {
-        let (_, text) = physics::bundled_case("laminar").expect("bundled laminar case");
-        Case::from_toml(text, "laminar", &[]).unwrap()
-    }
-
     /// Side-by-side runs give the same results, in plan order, as one after
     /// the other (the SPH result does not depend on the thread count).
     #[test]
     fn side_by_side_runs_equal_sequential_runs_in_plan_order() {
-        let case = laminar();
+        let case = Case::bundled("laminar", &[]).unwrap().unwrap();
         let reference = Reference::new(&case, 1.0, 0.0).unwrap();
         let plans: Vec<RunPlan> = ["0.0005", "0.001"]
             .iter()

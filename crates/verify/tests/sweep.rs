@@ -205,7 +205,6 @@ fn default_zero_references_are_the_valid_shifts() {
         .unwrap();
     assert_eq!(sweep::default_zero_references(&high), vec![0.001]);
     // no drag zone: z_m must be the bed level, no variants
-    let (_, text) = physics::bundled_case("laminar").unwrap();
-    let laminar = Case::from_toml(text, "laminar", &[]).unwrap();
+    let laminar = Case::bundled("laminar", &[]).unwrap().unwrap();
     assert!(sweep::default_zero_references(&laminar).is_empty());
 }

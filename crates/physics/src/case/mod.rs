@@ -85,6 +85,18 @@ impl Case {
         Case::from_toml(PAPER_CASE_TOML, "embedded paper case", &[])
             .expect("the embedded paper case is valid")
     }
+
+    /// The bundled case called `name` ([`BUNDLED_CASES`]) with `--set`
+    /// overrides, or `None` when there is no such case. Messages name it
+    /// "bundled case NAME".
+    pub fn bundled(name: &str, overrides: &[&str]) -> Option<Result<Case, CaseError>> {
+        let (name, text) = bundled_case(name)?;
+        Some(Case::from_toml(
+            text,
+            &format!("bundled case {name}"),
+            overrides,
+        ))
+    }
 }
 
 #[cfg(test)]
