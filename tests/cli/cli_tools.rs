@@ -3,43 +3,12 @@
 //! solver), file headers, exit codes and one-line errors naming the flag,
 //! the value and the allowed range.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use crate::util::{self, run, stderr, stdout_json, tmp_dir};
 
-fn roughbed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_roughbed"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run roughbed")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let o = roughbed(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    serde_json::from_slice(&o.stdout).expect("valid JSON")
-}
-
-/// Bad input: exit 2, no panic, every needle in the message.
+/// Bad input ([`util::rejects`]) in a message of one line.
 fn rejects(args: &[&str], needles: &[&str]) {
-    let o = roughbed(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    let err = util::rejects(args, needles);
     assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: missing `{n}` in: {err}");
-    }
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("roughbed-tools-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 fn num(v: &serde_json::Value) -> f64 {
@@ -51,9 +20,9 @@ fn num(v: &serde_json::Value) -> f64 {
 /// the CSV has the documented header and one finite row per point.
 #[test]
 fn rating_points_equal_column_and_files_are_written() {
-    let dir = tmp("rating");
+    let dir = tmp_dir("tools-rating");
     let d = dir.to_str().unwrap();
-    let v = json(&[
+    let v = stdout_json(&[
         "rating",
         "--depths",
         "0.02..0.2",
@@ -67,7 +36,7 @@ fn rating_points_equal_column_and_files_are_written() {
     assert_eq!(pts.len(), 4);
     for (p, h) in pts.iter().zip(["0.02", "0.08", "0.14", "0.2"]) {
         assert!((num(&p["depth"]) - h.parse::<f64>().unwrap()).abs() < 1e-15);
-        let c = json(&[
+        let c = stdout_json(&[
             "column",
             "--json",
             "--depth",
@@ -116,9 +85,9 @@ fn rating_points_equal_column_and_files_are_written() {
 /// 1e-12 of the bracket, 1e-8 m allowed).
 #[test]
 fn step_list_and_discharge_modes_agree() {
-    let dir = tmp("modes");
+    let dir = tmp_dir("tools-modes");
     let d = dir.to_str().unwrap();
-    let a = json(&[
+    let a = stdout_json(&[
         "rating",
         "--depths",
         "0.03..0.09",
@@ -128,7 +97,7 @@ fn step_list_and_discharge_modes_agree() {
         d,
         "--json",
     ]);
-    let b = json(&[
+    let b = stdout_json(&[
         "rating",
         "--depths",
         "0.03,0.05,0.07,0.09",
@@ -152,7 +121,7 @@ fn step_list_and_discharge_modes_agree() {
         .iter()
         .map(|p| format!("{:.15e}", num(&p["q"])))
         .collect();
-    let c = json(&["rating", "--discharge", &qs.join(","), "--out", d, "--json"]);
+    let c = stdout_json(&["rating", "--discharge", &qs.join(","), "--out", d, "--json"]);
     assert_eq!(c["given"], "discharges");
     for (p, h) in c["points"]
         .as_array()
@@ -168,7 +137,7 @@ fn step_list_and_discharge_modes_agree() {
 #[test]
 fn rating_rejects_bad_input() {
     // clap's usage error (several lines), still exit 2
-    let o = roughbed(&["rating"]);
+    let o = run(&["rating"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--depths"), "{}", stderr(&o));
     rejects(
@@ -203,9 +172,9 @@ fn rating_rejects_bad_input() {
 /// calibrated case reproduces the gauged q through `roughbed column`.
 #[test]
 fn calibrate_recovers_a_known_drag_coefficient() {
-    let dir = tmp("cal");
+    let dir = tmp_dir("tools-cal");
     let d = dir.to_str().unwrap();
-    let truth = json(&[
+    let truth = stdout_json(&[
         "column",
         "--json",
         "--depth",
@@ -214,7 +183,7 @@ fn calibrate_recovers_a_known_drag_coefficient() {
         "bed.drag_coefficient=0.8",
     ]);
     let q = format!("{:.15e}", num(&truth["q"]));
-    let v = json(&[
+    let v = stdout_json(&[
         "calibrate",
         "--key",
         "bed.drag_coefficient",
@@ -229,7 +198,7 @@ fn calibrate_recovers_a_known_drag_coefficient() {
     assert_eq!(v["key"], "bed.drag_coefficient");
     assert!((num(&v["value"]) / 0.8 - 1.0).abs() < 1e-6, "{v}");
     let cal = dir.join("calibrated.toml");
-    let again = json(&["column", cal.to_str().unwrap(), "--json"]);
+    let again = stdout_json(&["column", cal.to_str().unwrap(), "--json"]);
     assert!((num(&again["q"]) / num(&truth["q"]) - 1.0).abs() < 1e-8);
     assert_eq!(num(&again["depth"]), 0.07);
     let csv = std::fs::read_to_string(dir.join("calibration.csv")).unwrap();
@@ -246,10 +215,10 @@ fn calibrate_recovers_a_known_drag_coefficient() {
 /// gauged q.
 #[test]
 fn calibrate_gauged_csv_fits_the_zero_reference() {
-    let dir = tmp("gauged");
+    let dir = tmp_dir("tools-gauged");
     let mut text = String::from("# synthetic gaugings, z_m = -0.002\ndepth,discharge\n");
     for h in ["0.03", "0.05", "0.08"] {
-        let c = json(&[
+        let c = stdout_json(&[
             "column",
             "--json",
             "--depth",
@@ -261,7 +230,7 @@ fn calibrate_gauged_csv_fits_the_zero_reference() {
     }
     let file = dir.join("g.csv");
     std::fs::write(&file, text).unwrap();
-    let v = json(&[
+    let v = stdout_json(&[
         "calibrate",
         "--key",
         "turbulence.zero_reference",
@@ -341,7 +310,7 @@ fn calibrate_rejects_bad_input_and_unreachable_data() {
         ],
         &["cannot read gaugings file /nonexistent/g.csv"],
     );
-    let dir = tmp("badcsv");
+    let dir = tmp_dir("tools-badcsv");
     let f = dir.join("bad.csv");
     std::fs::write(&f, "depth,discharge\n0.05,0.02\n0.06,oops\n").unwrap();
     rejects(
@@ -363,7 +332,7 @@ fn calibrate_rejects_bad_input_and_unreachable_data() {
 /// for d_s = 0.06 m, computed here), and an explicit key is not listed.
 #[test]
 fn grain_size_derivation_is_shown() {
-    let v = json(&["column", "gravel-reach", "--json"]);
+    let v = stdout_json(&["column", "gravel-reach", "--json"]);
     let d = &v["derived"];
     assert!(
         (num(&d["bed.roughness_height"]) - 0.03).abs() < 1e-12,
@@ -376,7 +345,7 @@ fn grain_size_derivation_is_shown() {
         "field scale: {}",
         v["q"]
     );
-    let v = json(&[
+    let v = stdout_json(&[
         "column",
         "gravel-reach",
         "--json",
@@ -386,14 +355,14 @@ fn grain_size_derivation_is_shown() {
     assert!(v["derived"].get("bed.level").is_none(), "{}", v["derived"]);
     assert!((num(&v["derived"]["turbulence.zero_reference"]) - (-0.03 + 0.01125)).abs() < 1e-12);
     // the paper case gives every bed key: nothing derived
-    assert!(json(&["column", "--json"]).get("derived").is_none());
+    assert!(stdout_json(&["column", "--json"]).get("derived").is_none());
 }
 
 /// `roughbed cases NAME --resolved` prints every key, marks the derived
 /// ones, and its output is itself a valid case giving the same q.
 #[test]
 fn cases_resolved_prints_a_runnable_case() {
-    let o = roughbed(&["cases", "gravel-reach", "--resolved"]);
+    let o = run(&["cases", "gravel-reach", "--resolved"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let text = String::from_utf8_lossy(&o.stdout).into_owned();
     assert!(
@@ -401,11 +370,11 @@ fn cases_resolved_prints_a_runnable_case() {
         "{text}"
     );
     assert!(text.contains("level = -0.02"), "{text}");
-    let dir = tmp("resolved");
+    let dir = tmp_dir("tools-resolved");
     let f = dir.join("resolved.toml");
     std::fs::write(&f, &text).unwrap();
-    let a = json(&["column", f.to_str().unwrap(), "--json"]);
-    let b = json(&["column", "gravel-reach", "--json"]);
+    let a = stdout_json(&["column", f.to_str().unwrap(), "--json"]);
+    let b = stdout_json(&["column", "gravel-reach", "--json"]);
     assert_eq!(a["q"], b["q"]);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -414,7 +383,7 @@ fn cases_resolved_prints_a_runnable_case() {
 /// `--set`, the grain-size derivation, or the paper-case default.
 #[test]
 fn cases_resolved_names_the_origin_of_every_key() {
-    let o = roughbed(&[
+    let o = run(&[
         "cases",
         "gravel-reach",
         "--resolved",
@@ -438,6 +407,6 @@ fn cases_resolved_names_the_origin_of_every_key() {
             assert!(t.contains("  # "), "no origin on `{t}`");
         }
     }
-    let o = roughbed(&["cases", "--set", "flow.slope=0.003"]);
+    let o = run(&["cases", "--set", "flow.slope=0.003"]);
     assert_eq!(o.status.code(), Some(2), "--set without --resolved");
 }

@@ -5,21 +5,11 @@
 //! And bad plan files, indices and missing results are refused with exit 2
 //! and a message naming what is wrong.
 
-mod common;
-
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
-use common::{fails, roughbed, stderr};
-
-/// A fresh directory for one test.
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("roughbed-plan-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use crate::util::{fails, roughbed, stderr, tmp_dir};
 
 /// The tiny verify study: d_p = 5 mm, started from the steady 1-D profile
 /// (no spin-up), 0.1 s averaged after 0.1 s; three runs of ≈ 1–2 s each.
@@ -140,7 +130,7 @@ fn collect(plan: &Path) -> std::process::Output {
 
 #[test]
 fn verify_through_separate_processes_equals_the_in_process_study() {
-    let root = tmp("verify");
+    let root = tmp_dir("plan-cli-verify");
     let (inproc, planned) = (root.join("in-process"), root.join("planned"));
     let plan = planned.join("plan.json");
     let study = study_and_plan("verify", TINY, &inproc, &plan);
@@ -179,7 +169,7 @@ fn verify_through_separate_processes_equals_the_in_process_study() {
 
 #[test]
 fn converge_through_separate_processes_equals_the_in_process_study() {
-    let root = tmp("converge");
+    let root = tmp_dir("plan-cli-converge");
     let (inproc, planned) = (root.join("in-process"), root.join("planned"));
     let plan = planned.join("plan.json");
     let args = [
@@ -205,7 +195,7 @@ fn converge_through_separate_processes_equals_the_in_process_study() {
 
 #[test]
 fn bad_plans_indices_and_missing_results_are_refused() {
-    let root = tmp("bad");
+    let root = tmp_dir("plan-cli-bad");
     let plan = root.join("plan.json");
     let p = plan.to_str().unwrap();
     let o = roughbed()

@@ -6,6 +6,8 @@
 
 use std::process::Command;
 
+use crate::util::tmp;
+
 /// Terminal output split into the lines a reader sees: ANSI escape
 /// sequences removed, carriage returns (the bar redrawing itself) and
 /// newlines both end a line.
@@ -37,7 +39,7 @@ fn progress_bar_fits_the_terminal_and_ends_before_the_summary() {
         eprintln!("skipped: util-linux `script` is not available");
         return;
     }
-    let dir = tempfile_dir();
+    let dir = tmp("progress");
     let exe = env!("CARGO_BIN_EXE_roughbed");
     let cmd = format!(
         "stty cols 60 rows 20; {exe} sph --set sph.particle_spacing=0.004 --init rest --t-end 0.5 --out {}",
@@ -77,11 +79,4 @@ fn progress_bar_fits_the_terminal_and_ends_before_the_summary() {
         "summary shares its line with the bar: {summary:?}"
     );
     std::fs::remove_dir_all(&dir).ok();
-}
-
-/// A fresh directory under the system temp dir.
-fn tempfile_dir() -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("roughbed-progress-{}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
 }

@@ -14,25 +14,13 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-mod common;
-use common::{fails, roughbed, run, stderr, stdout};
-
-/// A fresh (absent) temporary directory.
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("roughbed-hard-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use crate::util::{fails, read_json, roughbed, run, stderr, stdout, tmp};
 
 /// `args` succeed; returns (stdout, stderr).
 fn ok(args: &[&str]) -> (String, String) {
     let o = run(args);
     assert!(o.status.success(), "{args:?}: {}", stderr(&o));
     (stdout(&o), stderr(&o))
-}
-
-fn json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
 }
 
 /// A tiny paper-case SPH run: 4 mm spacing, 0.1 s, samples every 2 ms from
@@ -90,7 +78,7 @@ fn zero_reference_above_the_drag_zone_is_refused() {
         );
     }
     // the field case of docs/usage.md with "zero at the crests" = zone top
-    let d = tmp("field");
+    let d = tmp("hard-field");
     let f = write(
         &d,
         "field.toml",
@@ -149,7 +137,7 @@ fn results_outside_the_models_regime_warn_on_stderr() {
 
 #[test]
 fn an_empty_case_file_is_refused() {
-    let d = tmp("empty");
+    let d = tmp("hard-empty");
     let f = write(&d, "empty.toml", "# a comment only\n\n");
     fails(
         &["column", f.to_str().unwrap()],
@@ -161,13 +149,13 @@ fn an_empty_case_file_is_refused() {
 
 #[test]
 fn steadiness_is_not_judged_on_short_windows_and_nothing_averaged_says_so() {
-    let d = tmp("judge");
+    let d = tmp("hard-judge");
     let ds = d.to_str().unwrap();
     // ends before sph.average_from: nothing averaged, no NaN summary
     let (out, _) = ok(&sph_args(&["--t-end", "0.01", "--out", ds]));
     assert!(out.contains("nothing averaged"), "{out}");
     assert!(!out.contains("NaN") && !out.contains("steady"), "{out}");
-    let s = json(&d.join("summary.json"));
+    let s = read_json(&d.join("summary.json"));
     assert_eq!(s["steadiness"], "nothing averaged");
     assert!(s["steady"].is_null() && s["q_mean"].is_null());
     // a 0.04 s window at q = 0.7 q_1d: trend small, but far too short to judge
@@ -190,7 +178,7 @@ fn steadiness_is_not_judged_on_short_windows_and_nothing_averaged_says_so() {
     );
     assert!(out.contains("steadiness not judged"), "{out}");
     assert!(!out.contains("(steady)"), "{out}");
-    let s = json(&d.join("summary.json"));
+    let s = read_json(&d.join("summary.json"));
     assert_eq!(s["steadiness"], "not judged");
     assert!(s["steady"].is_null());
     let m = s["min_steadiness_window"].as_f64().unwrap();
@@ -249,7 +237,7 @@ fn files(d: &Path) -> Vec<(String, Vec<u8>)> {
 
 #[test]
 fn resume_into_another_directory_leaves_the_source_untouched() {
-    let (a, b, c) = (tmp("resA"), tmp("resB"), tmp("resC"));
+    let (a, b, c) = (tmp("hard-resA"), tmp("hard-resB"), tmp("hard-resC"));
     let (as_, bs, cs) = (
         a.to_str().unwrap(),
         b.to_str().unwrap(),
@@ -272,7 +260,7 @@ fn resume_into_another_directory_leaves_the_source_untouched() {
     ]);
     assert!(files(&a) == before, "the --resume directory was modified");
     assert!(b.join("checkpoint.bin").is_file(), "B is not resumable");
-    let sb = json(&b.join("summary.json"));
+    let sb = read_json(&b.join("summary.json"));
     assert!((sb["stats"]["t"].as_f64().unwrap() - 0.03).abs() < 1e-3);
     // and B resumes
     ok(&[
@@ -371,7 +359,7 @@ fn threads_zero_and_negative_values_get_range_messages() {
 #[cfg(unix)]
 #[test]
 fn out_writes_through_symlinks_and_refuses_non_regular_files() {
-    let d = tmp("links");
+    let d = tmp("hard-links");
     std::fs::create_dir_all(d.join("real")).unwrap();
     let target = d.join("real").join("profile.csv");
     std::fs::write(&target, "old").unwrap();
@@ -418,7 +406,7 @@ fn out_writes_through_symlinks_and_refuses_non_regular_files() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_exits_130_and_prints_the_command_that_continues() {
-    let d = tmp("sigint");
+    let d = tmp("hard-sigint");
     let ds = d.to_str().unwrap();
     let mut child = roughbed()
         .args(sph_args(&["-q", "--out", ds]))
@@ -441,7 +429,7 @@ fn ctrl_c_exits_130_and_prints_the_command_that_continues() {
     }
     let o = child.wait_with_output().unwrap();
     let err = stderr(&o);
-    let s = json(&d.join("summary.json"));
+    let s = read_json(&d.join("summary.json"));
     if o.status.code() == Some(0) && s["interrupted"] == false {
         // the run finished before the signal arrived: nothing to check
         eprintln!("run ended before SIGINT; skipped");
@@ -461,14 +449,14 @@ fn ctrl_c_exits_130_and_prints_the_command_that_continues() {
         cmd.starts_with(&format!("roughbed sph --resume {ds}")),
         "{cmd}"
     );
-    let s = json(&d.join("summary.json"));
+    let s = read_json(&d.join("summary.json"));
     assert_eq!(s["interrupted"], true);
     // the printed command, as printed, continues the run to its end
     let words: Vec<&str> = cmd.split_whitespace().skip(1).collect();
     let mut args = words.clone();
     args.push("-q");
     ok(&args);
-    let s = json(&d.join("summary.json"));
+    let s = read_json(&d.join("summary.json"));
     assert_eq!(s["interrupted"], false);
     assert!((s["stats"]["t"].as_f64().unwrap() - 0.1).abs() < 1e-3);
     let _ = std::fs::remove_dir_all(&d);
@@ -478,7 +466,7 @@ fn ctrl_c_exits_130_and_prints_the_command_that_continues() {
 
 #[test]
 fn case_file_errors_name_the_line_of_dotted_keys_and_search_every_section() {
-    let d = tmp("msg");
+    let d = tmp("hard-msg");
     let f = write(&d, "dotted.toml", "name = \"x\"\n\nflow.depth = -0.1\n");
     fails(
         &["column", f.to_str().unwrap()],
@@ -503,7 +491,7 @@ fn case_file_errors_name_the_line_of_dotted_keys_and_search_every_section() {
 
 #[test]
 fn a_case_without_a_name_is_named_after_its_file() {
-    let d = tmp("stem");
+    let d = tmp("hard-stem");
     let f = write(&d, "my-reach.toml", "[flow]\ndepth = 0.1\n");
     let (out, _) = ok(&["column", f.to_str().unwrap()]);
     assert!(

@@ -3,9 +3,7 @@
 //! refuse it with exit code 2 naming the key, the value and the closures
 //! SPH supports (docs/physics.md §2.1, docs/column.md §7).
 
-mod common;
-
-use common::{fails, run, stderr, stdout};
+use crate::util::{fails, run, stderr, stdout};
 
 const KEPS: &str = "turbulence.model=k-epsilon";
 

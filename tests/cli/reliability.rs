@@ -5,25 +5,17 @@
 //! happened and a hint; bad input exits 2 naming key, value and range;
 //! `--quiet` is quiet and outputs land next to a `summary.json`.
 //!
-//! Complements `tests/cli_column.rs` and `tests/sph_cli.rs` (which already
+//! Complements `cli_column` and `sph_cli` (which already
 //! cover the column key/range messages, the sph output file set and the
 //! δ-SPH-off blow-up) and the library-level `crates/sph/tests/resume.rs`.
 //! Every SPH child runs on one thread (results do not depend on it), so the
 //! tests of this binary can run side by side on two cores.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-mod common;
-use common::{fails, roughbed, run, stderr, stdout};
-
-/// A fresh (absent) temporary directory.
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("roughbed-rel-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use crate::util::{fails, read, read_json, roughbed, run, stderr, stdout, tmp};
 
 /// The short paper-case SPH run of the kill-and-resume test: 4 mm spacing
 /// (750 fluid particles), from rest, 0.12 s (~1200 steps), averaging from
@@ -52,14 +44,6 @@ fn sph_args<'a>(extra: &[&'a str]) -> Vec<&'a str> {
     v
 }
 
-fn read(p: &Path) -> String {
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
-fn json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&read(p)).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
 /// Temporary files of an atomic write (`.NAME.tmpPID`) left in `dir`.
 fn leftovers(dir: &Path) -> Vec<String> {
     std::fs::read_dir(dir)
@@ -72,8 +56,8 @@ fn leftovers(dir: &Path) -> Vec<String> {
 
 #[test]
 fn sigkill_and_resume_gives_the_same_averages() {
-    let a = tmp("full");
-    let b = tmp("killed");
+    let a = tmp("rel-full");
+    let b = tmp("rel-killed");
     let a_s = a.to_str().unwrap();
     let b_s = b.to_str().unwrap();
 
@@ -125,7 +109,10 @@ fn sigkill_and_resume_gives_the_same_averages() {
             "{f} differs after kill and resume"
         );
     }
-    let (sa, sb) = (json(&a.join("summary.json")), json(&b.join("summary.json")));
+    let (sa, sb) = (
+        read_json(&a.join("summary.json")),
+        read_json(&b.join("summary.json")),
+    );
     for k in ["q_mean", "trend", "steady", "case_hash"] {
         assert_eq!(sa[k], sb[k], "summary.json `{k}`");
     }
@@ -168,7 +155,7 @@ fn sigkill_and_resume_gives_the_same_averages() {
 
 #[test]
 fn bad_checkpoints_are_refused_and_left_untouched() {
-    let d = tmp("ck");
+    let d = tmp("rel-ck");
     let d_s = d.to_str().unwrap();
     // a checkpoint of a 0.01 s run (written at the end)
     let o = run(&sph_args(&["-q", "--t-end", "0.01", "--out", d_s]));
@@ -231,7 +218,7 @@ fn bad_checkpoints_are_refused_and_left_untouched() {
 
 #[test]
 fn sph_blow_up_exits_3_with_what_and_a_hint() {
-    let d = tmp("blow");
+    let d = tmp("rel-blow");
     let d_s = d.to_str().unwrap();
     // c0 = 1 m/s: the hydrostatic compression alone is ~60 % of rho0
     let err = fails(
@@ -324,7 +311,7 @@ fn column_newton_failure_exits_3_with_a_hint() {
         ],
     );
     // SPH started from the 1-D profile: the column failure is named
-    let d = tmp("newton");
+    let d = tmp("rel-newton");
     let d_s = d.to_str().unwrap();
     fails(
         &["sph", "--set", many, "--init", "column", "-q", "--out", d_s],
@@ -373,7 +360,7 @@ fn root_finder_without_a_solution_is_bad_input() {
 
 #[test]
 fn bad_sph_input_names_key_value_and_range() {
-    let d = tmp("badin");
+    let d = tmp("rel-badin");
     let d_s = d.to_str().unwrap();
     let sph = |extra: &[&str], needles: &[&str]| {
         let mut args = vec!["sph", "-q", "--out", d_s];
@@ -482,7 +469,7 @@ fn quiet_column_prints_nothing() {
 
 #[test]
 fn sph_outputs_sit_next_to_summary_json() {
-    let d = tmp("layout");
+    let d = tmp("rel-layout");
     let o = run(&sph_args(&[
         "-q",
         "--t-end",
@@ -496,7 +483,7 @@ fn sph_outputs_sit_next_to_summary_json() {
     ]));
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(o.stdout.is_empty() && o.stderr.is_empty());
-    let s = json(&d.join("summary.json"));
+    let s = read_json(&d.join("summary.json"));
     assert_eq!(s["case"], "kazemi2017");
     assert_eq!(s["case_hash"].as_str().map(str::len), Some(16));
     assert_eq!(s["t_end"], 0.02);

@@ -25,12 +25,12 @@
 //! Averaging starts no earlier than the time the 1-D spin-up needs to relax
 //! from the start to within 1 % (agreement is earned, not inherited).
 
-use std::process::Command;
-
 use physics::Case;
 use serde_json::Value;
 use verify::measure::Reference;
 use verify::schedule::{self, RunPlan};
+
+use crate::util::roughbed;
 
 fn quiet(_: &str, _: &sph::Progress) {}
 
@@ -70,7 +70,7 @@ fn quick_verify_default_paper_sps_and_start_independence() {
     // The binary's three runs share the cores with the 1.15x run below,
     // which goes side by side on one thread (results do not depend on it).
     let mut child = KillOnDrop(
-        Command::new(env!("CARGO_BIN_EXE_roughbed"))
+        roughbed()
             .args(["verify", "--quick", "--quiet", "--out"])
             .arg(&dir)
             .spawn()

@@ -2,44 +2,11 @@
 //! contract of docs/usage.md §1 (JSON keys, CSV header, exit codes, one
 //! clear message naming the key and the allowed range, never a panic).
 
-use std::process::{Command, Output};
-
-fn roughbed(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_roughbed"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run roughbed")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let o = roughbed(args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    serde_json::from_str(&stdout(&o)).expect("valid JSON")
-}
-
-/// Bad input: exit 2, one line on stderr containing every `needles`, no panic.
-fn rejects(args: &[&str], needles: &[&str]) {
-    let o = roughbed(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-    assert!(!err.contains("panicked"), "{args:?}: {err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: missing `{n}` in: {err}");
-    }
-}
+use crate::util::{rejects, run, stderr, stdout, stdout_json};
 
 #[test]
 fn json_has_the_contract_keys_and_finite_values() {
-    let v = json(&["column", "--json"]);
+    let v = stdout_json(&["column", "--json"]);
     for k in [
         "q",
         "U",
@@ -64,7 +31,7 @@ fn json_has_the_contract_keys_and_finite_values() {
 
 #[test]
 fn human_summary_by_default() {
-    let o = roughbed(&["column"]);
+    let o = run(&["column"]);
     assert!(o.status.success());
     let s = stdout(&o);
     assert!(s.contains("discharge q") && s.contains("Manning n"), "{s}");
@@ -75,7 +42,7 @@ fn profile_csv_header_and_rows() {
     let dir = std::env::temp_dir().join(format!("roughbed-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("profile.csv");
-    let o = roughbed(&[
+    let o = run(&[
         "column",
         "cases/laminar.toml",
         "--out",
@@ -105,22 +72,22 @@ fn profile_csv_header_and_rows() {
 
 #[test]
 fn set_overrides_are_applied() {
-    let a = json(&["column", "--json", "--set", "flow.depth=0.1"]);
-    let b = json(&["column", "--json", "--depth", "0.1"]);
+    let a = stdout_json(&["column", "--json", "--set", "flow.depth=0.1"]);
+    let b = stdout_json(&["column", "--json", "--depth", "0.1"]);
     assert_eq!(a["q"], b["q"]);
     assert_eq!(a["depth"].as_f64(), Some(0.1));
-    let lam = json(&["column", "--json", "--set", "turbulence.model=laminar"]);
+    let lam = stdout_json(&["column", "--json", "--set", "turbulence.model=laminar"]);
     assert!(lam["q"].as_f64() > a["q"].as_f64());
 }
 
 #[test]
 fn normal_depth_and_slope_round_trip() {
-    let base = json(&["column", "--json"]);
+    let base = stdout_json(&["column", "--json"]);
     let q = base["q"].as_f64().unwrap();
     let qs = format!("{q:.12e}");
-    let d = json(&["column", "--json", "--discharge", &qs]);
+    let d = stdout_json(&["column", "--json", "--discharge", &qs]);
     assert!((d["depth"].as_f64().unwrap() - 0.05).abs() < 1e-8, "{d}");
-    let s = json(&["column", "--json", "--discharge", &qs, "--depth", "0.05"]);
+    let s = stdout_json(&["column", "--json", "--discharge", &qs, "--depth", "0.05"]);
     assert!((s["slope"].as_f64().unwrap() - 0.004).abs() < 1e-10, "{s}");
 }
 
@@ -185,7 +152,7 @@ fn bad_case_file_names_file_and_line() {
 #[test]
 fn spinup_reports_time_to_steady_and_writes_history() {
     let dir = std::env::temp_dir().join(format!("roughbed-spin-{}", std::process::id()));
-    let o = roughbed(&[
+    let o = run(&[
         "spinup",
         "cases/laminar.toml",
         "--json",
@@ -217,18 +184,18 @@ fn spinup_reports_time_to_steady_and_writes_history() {
 
 #[test]
 fn cases_lists_bundled_cases() {
-    let o = roughbed(&["cases"]);
+    let o = run(&["cases"]);
     assert!(o.status.success());
     let s = stdout(&o);
     assert!(s.contains("kazemi2017") && s.contains("laminar"), "{s}");
-    let o = roughbed(&["cases", "laminar"]);
+    let o = run(&["cases", "laminar"]);
     assert!(stdout(&o).contains("[flow]"));
 }
 
 #[test]
 fn help_has_examples() {
     for cmd in ["column", "spinup", "cases"] {
-        let o = roughbed(&[cmd, "--help"]);
+        let o = run(&[cmd, "--help"]);
         assert!(o.status.success());
         assert!(stdout(&o).contains("Examples:"), "{cmd}");
     }

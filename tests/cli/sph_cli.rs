@@ -1,21 +1,11 @@
 //! `roughbed sph` end to end: a short run writes every output file, resume
 //! continues it, and a blow-up exits with code 3.
 
-use std::process::Command;
-
-fn roughbed() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_roughbed"))
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("roughbed-sph-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
+use crate::util::{roughbed, tmp};
 
 #[test]
 fn short_run_writes_outputs_and_resumes() {
-    let out = tmp("run");
+    let out = tmp("sph-cli-run");
     let st = roughbed()
         .args([
             "sph",
@@ -93,7 +83,7 @@ fn short_run_writes_outputs_and_resumes() {
 
 #[test]
 fn blow_up_exits_3_naming_step_and_particle() {
-    let out = tmp("blow");
+    let out = tmp("sph-cli-blow");
     let o = roughbed()
         .args([
             "sph",
@@ -126,7 +116,7 @@ fn blow_up_exits_3_naming_step_and_particle() {
 
 #[test]
 fn resume_without_checkpoint_is_bad_input_and_creates_nothing() {
-    let dir = tmp("no-checkpoint");
+    let dir = tmp("sph-cli-no-checkpoint");
     let o = roughbed()
         .args(["sph", "-q", "--resume"])
         .arg(&dir)

@@ -4,15 +4,10 @@
 //! `--smagorinsky`, laminar and k-ε; a z_m the bed does not allow is
 //! refused with exit code 2 naming the key.
 
-mod common;
-
-use common::{fails, run, stderr, stdout};
+use crate::util::{fails, run, stderr, stdout, tmp};
 
 fn out(name: &str) -> String {
-    std::env::temp_dir()
-        .join(format!("roughbed-cli-sweep-{name}-{}", std::process::id()))
-        .display()
-        .to_string()
+    tmp(&format!("cli-sweep-{name}")).display().to_string()
 }
 
 #[test]

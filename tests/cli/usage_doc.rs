@@ -8,7 +8,8 @@
 //! runs of the tutorial are not run here.
 
 use std::path::PathBuf;
-use std::process::Command;
+
+use crate::util::roughbed;
 
 struct Block {
     lang: String,
@@ -141,11 +142,7 @@ fn usage_md_outputs_match_the_program() {
         if !quick(&args, &out.lines) {
             continue;
         }
-        let o = Command::new(env!("CARGO_BIN_EXE_roughbed"))
-            .args(&args)
-            .current_dir(&dir)
-            .output()
-            .unwrap();
+        let o = roughbed().args(&args).current_dir(&dir).output().unwrap();
         let (so, se) = (
             String::from_utf8_lossy(&o.stdout).into_owned(),
             String::from_utf8_lossy(&o.stderr).into_owned(),
