@@ -11,6 +11,8 @@
 //! cases are mutations of the bundled cases over every numeric key of the
 //! solvers, including the ends of the allowed ranges and invalid values.
 //! Seeded (proptest's deterministic ChaCha RNG), no failure persistence.
+//! One module of about 600 lines: the two fuzzers share the harness, the
+//! key tables and the output checks.
 
 use std::cell::Cell;
 use std::path::PathBuf;

@@ -10,6 +10,9 @@
 //! words "no data". Colours are the Okabe–Ito palette by index (0 is
 //! black); marker shapes cycle so that series stay distinct in grey-scale
 //! print. The plot kinds built on it are in [`crate::plots`].
+//!
+//! One file of about 600 lines on purpose: the axes, ticks, legend panel
+//! and number format are the one layout of a chart and change together.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
