@@ -30,7 +30,7 @@ impl Case {
         2.0 * self.smoothing_length()
     }
 
-    /// z_b + R_k (m): top of the drag zone (exclusive), [`Bed::drag_top`].
+    /// z_b + R_k (m): top of the drag zone (exclusive), [`Bed::drag_top`](super::Bed::drag_top).
     pub fn drag_top(&self) -> f64 {
         self.bed.drag_top()
     }

@@ -8,7 +8,7 @@ use super::tidy;
 /// Origin prefix of a key derived from the grain size.
 pub(super) const DERIVED: &str = "derived from bed.grain_diameter";
 
-/// The keys [`derive_bed_from_grain`] can fill in.
+/// The keys the grain-size rule (docs/physics.md §3.1) can fill in.
 pub const GRAIN_DERIVED_KEYS: [&str; 3] = [
     "bed.roughness_height",
     "bed.level",

@@ -160,7 +160,7 @@ pub struct Case {
 /// Where each key's value came from, for error messages.
 pub(super) type Origins = BTreeMap<String, String>;
 
-/// [`Origins`] that compare equal whatever they hold (a case's value does
+/// `Origins` that compare equal whatever they hold (a case's value does
 /// not depend on where it was written).
 #[derive(Debug, Clone, Default)]
 pub struct KeyOrigins(pub(super) Origins);
@@ -173,7 +173,7 @@ impl PartialEq for KeyOrigins {
 
 impl KeyOrigins {
     /// Whether `key` was derived from `bed.grain_diameter`
-    /// ([`derive_bed_from_grain`]) rather than given.
+    /// (docs/physics.md §3.1) rather than given.
     pub fn is_derived(&self, key: &str) -> bool {
         self.0.get(key).is_some_and(|o| o.starts_with(DERIVED))
     }

@@ -77,7 +77,7 @@ pub fn collect(
     })
 }
 
-/// Collect a plan file whose runs went separately ([`run_index`]): load
+/// Collect a plan file whose runs went separately ([`run_index`](super::run_index)): load
 /// the plan and every result, solve the reference, make the report in the
 /// plan's directory.
 pub fn collect_file(plan_file: &Path) -> Result<Outcome, PlanError> {
