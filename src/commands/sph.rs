@@ -259,6 +259,17 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         }
         _ => None,
     };
+    // k-ε: the column's k and ε, scaled as its own spin-up scales them
+    // (k s², ε s³, docs/column.md §7)
+    let init_turbulence = match (&steady, need_profile) {
+        (Some(st), true) => st.turbulence.as_ref().map(|t| {
+            let s = case.sph.init_scale;
+            (0..t.z.len())
+                .map(|i| (t.z[i], s * s * t.k[i], s * s * s * t.epsilon[i]))
+                .collect()
+        }),
+        _ => None,
+    };
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -277,6 +288,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let opts = sph::RunOptions {
         init_profile,
+        init_turbulence,
         t_end: Some(t_end),
         checkpoint_dir: Some(ck_dir.clone()),
         resume: args.resume.is_some(),

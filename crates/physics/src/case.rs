@@ -90,8 +90,8 @@ pub enum TurbulenceModel {
     Sps,
     /// No turbulence model: viscosity only.
     Laminar,
-    /// Standard k-ε (Launder–Spalding constants), 1-D column model only
-    /// (docs/physics.md §2.1); refused by [`Case::check_sph`].
+    /// Standard k-ε (Launder–Spalding constants), docs/physics.md §2.1;
+    /// in SPH per-particle transport (docs/sph.md §9).
     KEpsilon,
 }
 
@@ -690,22 +690,10 @@ impl Case {
     /// Consistency checks that only matter to the SPH model (the column
     /// model runs cases that fail them): at least 10 particles over the
     /// column, a domain length that is a whole number (>= 4) of spacings and
-    /// at least twice the kernel support, and a closure that SPH solves (not
-    /// k-ε, docs/physics.md §2.1).
+    /// at least twice the kernel support.
     pub fn check_sph(&self) -> Result<(), CaseError> {
         let sph = &self.sph;
         let height = self.column_height();
-        if self.turbulence.model == TurbulenceModel::KEpsilon {
-            return Err(CaseError::Invalid {
-                origin: self.origins.of("turbulence.model"),
-                key: "turbulence.model".into(),
-                value: "\"k-epsilon\"".into(),
-                allowed: "k-epsilon is solved by the 1-D column model only (roughbed column, \
-                          spinup, rating, calibrate); the SPH model (roughbed sph, verify, \
-                          converge) supports \"mixing-length\", \"sps\" and \"laminar\""
-                    .into(),
-            });
-        }
         let invalid = |key: &str, value: f64, allowed: String| CaseError::Invalid {
             origin: self.origins.of(key),
             key: key.into(),

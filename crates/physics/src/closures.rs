@@ -44,9 +44,10 @@ pub enum Closure {
     /// No turbulence stress.
     Laminar,
     /// Standard k-ε, eq (1.5): ν_t comes from the transported k and ε, so
-    /// it has no algebraic length scale. Only the 1-D column model solves
-    /// it (`Case::check_sph` refuses it for SPH); [`Closure::length`] gives
-    /// its local-equilibrium limit, used for start values only.
+    /// it has no algebraic length scale: the column solves k and ε per
+    /// cell (docs/column.md §7), SPH per particle (docs/sph.md §9), and the
+    /// stress is [`eddy_stress`] of that ν_t. [`Closure::length`] gives its
+    /// local-equilibrium limit, used for start values only.
     KEpsilon(KEpsilon),
 }
 
@@ -136,6 +137,25 @@ impl Closure {
         l * l * dudz.abs()
     }
 
+    /// Eddy viscosity ν_t (m²/s) of a 2-D velocity gradient `g` (as in
+    /// [`Closure::stress_per_density`]): l² |∂u/∂z| for the mixing length
+    /// (and the k-ε equilibrium form), (C_s Δ)² |S| for SPS, 0 for laminar.
+    pub fn eddy_viscosity_of(&self, z: f64, g: [f64; 4]) -> f64 {
+        match *self {
+            Closure::Sps {
+                smagorinsky,
+                filter_width,
+                ..
+            } => {
+                let [sxx, sxz, szz] = strain_rate(g);
+                let l = smagorinsky * filter_width;
+                l * l * (2.0 * (sxx * sxx + szz * szz + 2.0 * sxz * sxz)).sqrt()
+            }
+            Closure::Laminar => 0.0,
+            _ => self.eddy_viscosity(z, g[1]),
+        }
+    }
+
     /// Turbulent shear stress per unit density, τ_xz/ρ = l² |∂u/∂z| ∂u/∂z (m²/s²), eq (1.2).
     pub fn shear_stress_per_density(&self, z: f64, dudz: f64) -> f64 {
         self.eddy_viscosity(z, dudz) * dudz
@@ -157,8 +177,8 @@ impl Closure {
                 ci,
             } => sps_stress(g, smagorinsky, filter_width, ci),
             Closure::Laminar => [0.0; 3],
-            // not solved by SPH (refused by `Case::check_sph`); the
-            // local-equilibrium shear stress keeps any caller finite
+            // the local-equilibrium shear stress (start values, callers
+            // without k and ε); the solvers use `eddy_stress` of their ν_t
             Closure::KEpsilon(_) => [0.0, self.shear_stress_per_density(z, g[1]), 0.0],
         }
     }
@@ -175,20 +195,46 @@ pub fn mixing_length(z: f64, kappa: f64, zero_reference: f64, depth: f64) -> f64
 
 /// SPS-Smagorinsky stress per unit density, eq (1.4): `[τ_xx, τ_xz, τ_zz]/ρ`.
 pub fn sps_stress(g: [f64; 4], smagorinsky: f64, filter_width: f64, ci: f64) -> [f64; 3] {
-    let sxx = g[0];
-    let szz = g[3];
-    let sxz = 0.5 * (g[1] + g[2]);
+    let [sxx, sxz, szz] = strain_rate(g);
     let s2 = 2.0 * (sxx * sxx + szz * szz + 2.0 * sxz * sxz); // |S|² = 2 S_ij S_ij
     let s = s2.sqrt();
     let l = smagorinsky * filter_width;
     let nut = l * l * s;
-    let trace = (sxx + szz) / 3.0;
     let iso = (2.0 / 3.0) * ci * filter_width * filter_width * s2;
+    let t = eddy_stress(nut, g);
+    [t[0] - iso, t[1], t[2] - iso]
+}
+
+/// The strain rate S_ij = ½(∂_j u_i + ∂_i u_j) as `[S_xx, S_xz, S_zz]` (1/s)
+/// of the velocity gradient `g = [∂u/∂x, ∂u/∂z, ∂w/∂x, ∂w/∂z]`.
+#[inline]
+pub fn strain_rate(g: [f64; 4]) -> [f64; 3] {
+    [g[0], 0.5 * (g[1] + g[2]), g[3]]
+}
+
+/// The Boussinesq stress of an eddy viscosity ν_t per unit density,
+/// `[τ_xx, τ_xz, τ_zz]/ρ = 2 ν_t (S_ij − S_kk δ_ij / 3)` (m²/s²), the
+/// deviatoric strain in the 3-D convention (S_yy = 0) as for SPS (1.4). The
+/// isotropic −(2/3) k δ_ij of k-ε is left to the pressure (docs/sph.md §9).
+#[inline]
+pub fn eddy_stress(nut: f64, g: [f64; 4]) -> [f64; 3] {
+    let [sxx, sxz, szz] = strain_rate(g);
+    let trace = (sxx + szz) / 3.0;
     [
-        2.0 * nut * (sxx - trace) - iso,
+        2.0 * nut * (sxx - trace),
         2.0 * nut * sxz,
-        2.0 * nut * (szz - trace) - iso,
+        2.0 * nut * (szz - trace),
     ]
+}
+
+/// Shear production of turbulent kinetic energy per unit mass,
+/// P = (τ_ij/ρ) S_ij with the stress of [`eddy_stress`] (m²/s³):
+/// ν_t (∂u/∂z)² in pure shear, as in (K1).
+#[inline]
+pub fn shear_production(nut: f64, g: [f64; 4]) -> f64 {
+    let [sxx, sxz, szz] = strain_rate(g);
+    let t = eddy_stress(nut, g);
+    t[0] * sxx + 2.0 * t[1] * sxz + t[2] * szz
 }
 
 /// The standard k-ε model with the open-channel boundary conditions and the

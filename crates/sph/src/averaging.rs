@@ -29,9 +29,15 @@ pub struct Sample {
     pub tau_visc: f64,
     /// Drag acceleration (m/s²).
     pub drag: f64,
+    /// k (m²/s²) of the k-ε closure, NaN for the others.
+    pub k: f64,
+    /// ε (m²/s³) of the k-ε closure, NaN for the others.
+    pub eps: f64,
+    /// The closure's eddy viscosity ν_t (m²/s).
+    pub nut: f64,
 }
 
-const NF: usize = 12; // n, u, w, uu, ww, uw, rho, p, model, visc, drag, z
+const NF: usize = 15; // n, u, w, uu, ww, uw, rho, p, model, visc, drag, z, k, ε, ν_t
 
 /// Running sums per bin.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,7 +48,8 @@ pub struct BinAccumulator {
     pub width: f64,
     /// H (m).
     pub top: f64,
-    /// Per bin: [n, Σu, Σw, Σuu, Σww, Σuw, Σρ, ΣP, Στ_model, Στ_visc, Σdrag, Σz].
+    /// Per bin: [n, Σu, Σw, Σuu, Σww, Σuw, Σρ, ΣP, Στ_model, Στ_visc, Σdrag,
+    /// Σz, Σk, Σε, Σν_t].
     pub sums: Vec<[f64; NF]>,
     /// Time samples taken.
     pub time_samples: u64,
@@ -99,6 +106,9 @@ impl BinAccumulator {
         b[9] += s.tau_visc;
         b[10] += s.drag;
         b[11] += z;
+        b[12] += s.k;
+        b[13] += s.eps;
+        b[14] += s.nut;
     }
 
     /// The averaged profile (V.1–V.4). Empty bins give NaN.
@@ -125,6 +135,9 @@ impl BinAccumulator {
             p.u_rms.push((m(3) - u * u).max(0.0).sqrt());
             p.w_rms.push((m(4) - w * w).max(0.0).sqrt());
             p.z_mean.push(m(11));
+            p.k.push(m(12));
+            p.epsilon.push(m(13));
+            p.nut.push(m(14));
             p.samples.push(c as u64);
         }
         p.time_samples = self.time_samples;
@@ -177,6 +190,16 @@ pub struct BinProfile {
     pub w_rms: Vec<f64>,
     /// Particle samples per bin (-).
     pub samples: Vec<u64>,
+    /// ⟨k⟩ (m²/s²) of the k-ε closure; NaN for the other closures.
+    #[serde(default, deserialize_with = "physics::json::nan_vec")]
+    pub k: Vec<f64>,
+    /// ⟨ε⟩ (m²/s³) of the k-ε closure; NaN for the other closures.
+    #[serde(default, deserialize_with = "physics::json::nan_vec")]
+    pub epsilon: Vec<f64>,
+    /// ⟨ν_t⟩ (m²/s): the closure's eddy viscosity per particle
+    /// (l² |∂u/∂z| mixing length, (C_s Δ)² |S| SPS, 0 laminar, C_μ k²/ε).
+    #[serde(default, deserialize_with = "physics::json::nan_vec")]
+    pub nut: Vec<f64>,
     /// Time samples (-).
     pub time_samples: u64,
 }
@@ -225,6 +248,15 @@ struct BinCsvRow {
     w_rms: f64,
     /// particle samples (-)
     samples: u64,
+    /// ⟨k⟩ (m²/s²), nan without k-ε
+    #[serde(rename = "k_in_m2_per_s2", serialize_with = "physics::table::e9")]
+    k: f64,
+    /// ⟨ε⟩ (m²/s³), nan without k-ε
+    #[serde(rename = "epsilon_in_m2_per_s3", serialize_with = "physics::table::e9")]
+    epsilon: f64,
+    /// ⟨ν_t⟩ (m²/s)
+    #[serde(rename = "nut_in_m2_per_s", serialize_with = "physics::table::e9")]
+    nut: f64,
 }
 
 impl BinProfile {
@@ -247,6 +279,9 @@ impl BinProfile {
                 u_rms: self.u_rms[k],
                 w_rms: self.w_rms[k],
                 samples: self.samples[k],
+                k: self.k.get(k).copied().unwrap_or(f64::NAN),
+                epsilon: self.epsilon.get(k).copied().unwrap_or(f64::NAN),
+                nut: self.nut.get(k).copied().unwrap_or(f64::NAN),
             })
             .collect();
         physics::table::to_csv(&rows)

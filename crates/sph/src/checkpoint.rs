@@ -1,7 +1,7 @@
 //! Checkpoints: the particle state, the running averages and the history in
 //! one binary file, written atomically (`physics::io::atomic_write`).
 //!
-//! Layout (version 3, docs/sph.md §7): magic `RBSPHCK\0`, format version
+//! Layout (version 4, docs/sph.md §7): magic `RBSPHCK\0`, format version
 //! (u32), case hash (u64, of the case with `sph.t_end`, `sph.average_from`
 //! and `sph.checkpoint_every` neutralised so a run can be extended), length
 //! of the resolved case as TOML (u64), that text (UTF-8), payload length
@@ -12,7 +12,8 @@
 //! one. The stored case lets `roughbed sph --resume DIR` run without
 //! repeating the case options and lets a refused resume name the keys that
 //! differ (docs/usage.md §2.3). Files of earlier versions (a hand-written
-//! payload layout) are refused with their version.
+//! payload layout; version 3, before the particles carried the k-ε fields)
+//! are refused with their version.
 
 use std::path::Path;
 
@@ -26,7 +27,7 @@ use crate::{HistoryRow, SphError};
 
 const MAGIC: &[u8; 8] = b"RBSPHCK\0";
 /// Current format version.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 /// File name inside the checkpoint directory.
 pub const FILE: &str = "checkpoint.bin";
 
@@ -307,6 +308,8 @@ mod tests {
                 mass: vec![0.016, 0.016],
                 kind: vec![Kind::Fluid, Kind::Wall],
                 id: vec![0, 1],
+                k: vec![1e-4, 1e-12],
+                eps: vec![3e-4, 1e-15],
             },
             bins,
             windows: WindowAccumulator::new(0.0, 1.0),
@@ -330,7 +333,7 @@ mod tests {
             z_mean: 0.025,
         });
         let v3 = encode(&case, &s);
-        let back = decode(&case, &v3, "v3").unwrap();
+        let back = decode(&case, &v3, "v4").unwrap();
         // bit for bit, NaN and -0.0 included (PartialEq would miss both)
         assert_eq!(encode(&case, &back), v3);
         assert_eq!(back.bins.sums[0][1].to_bits(), (-0.0f64).to_bits());
@@ -343,8 +346,8 @@ mod tests {
         flipped[mid] ^= 0x10;
         assert!(err(&flipped).contains("checksum mismatch"));
         let mut v2 = v3.clone();
-        v2[8..12].copy_from_slice(&2u32.to_le_bytes());
-        assert!(err(&v2).contains("format version 2, this build reads version 3"));
+        v2[8..12].copy_from_slice(&3u32.to_le_bytes());
+        assert!(err(&v2).contains("format version 3, this build reads version 4"));
     }
 
     #[test]

@@ -25,6 +25,11 @@ pub struct RunOptions {
     /// Initial velocity table (z (m), u (m/s)), linear interpolation, already
     /// scaled; `None` starts at rest (an error if the case says `init = column`).
     pub init_profile: Option<Vec<(f64, f64)>>,
+    /// Initial k-ε table (z (m), k (m²/s²), ε (m²/s³)), linear
+    /// interpolation, for the k-ε closure (e.g. the column's k-ε fields);
+    /// `None` = the local equilibrium of the initial profile
+    /// (`turbulence::Model::seed`). Ignored by the other closures.
+    pub init_turbulence: Option<Vec<(f64, f64, f64)>>,
     /// End time (s); `None` = `case.sph.t_end`.
     pub t_end: Option<f64>,
     /// Directory for `checkpoint.bin` (written every `sph.checkpoint_every`
@@ -280,7 +285,20 @@ impl Loop {
                 interp(&zs, &us, z)
             }
         };
-        let solver = Solver::new(case, &u0);
+        let turb = opts.init_turbulence.as_ref().map(|t| {
+            let z: Vec<f64> = t.iter().map(|p| p.0).collect();
+            let k: Vec<f64> = t.iter().map(|p| p.1).collect();
+            let e: Vec<f64> = t.iter().map(|p| p.2).collect();
+            (z, k, e)
+        });
+        let turb0 = turb
+            .as_ref()
+            .map(|(z, k, e)| move |x: f64| (interp(z, k, x), interp(z, e, x)));
+        let solver = Solver::new_with(
+            case,
+            &u0,
+            turb0.as_ref().map(|f| f as &dyn Fn(f64) -> (f64, f64)),
+        );
         let bins = BinAccumulator::new(case.bed.level, case.flow.depth, case.sph.particle_spacing);
         let planes = PlaneAccumulator::new(&bins);
         Ok(Loop {

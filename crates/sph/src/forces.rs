@@ -731,7 +731,14 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                 (l0[i], l1[i], l2[i]) = (lm[0], lm[1], lm[2]);
                 cv[i] = c;
                 st[i] = if fluid && !laminar {
-                    closure.stress_per_density(pt.z[a], o[i].grad)
+                    match closure {
+                        // ν_t of the particle's own k and ε (docs/sph.md §9)
+                        Closure::KEpsilon(ke) => physics::closures::eddy_stress(
+                            ke.eddy_viscosity(pt.k[a], pt.eps[a]),
+                            o[i].grad,
+                        ),
+                        _ => closure.stress_per_density(pt.z[a], o[i].grad),
+                    }
                 } else {
                     [0.0; 3]
                 };

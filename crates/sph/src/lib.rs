@@ -9,6 +9,7 @@
 //!   closure stress), pass B (momentum), and the shared [`forces::pair_force`];
 //! * [`solver`]: state and the Monaghan predictor–corrector step, shifting;
 //! * [`timestep`]: CFL / force / viscous limits;
+//! * [`turbulence`]: per-particle k-ε transport (the k-ε closure);
 //! * [`averaging`]: bin averages, time windows, plane-flux accumulators;
 //! * [`driver`]: the run — time loop, sampling, output cadence, checkpoints,
 //!   stop flag — and its options and output ([`run`], [`RunOptions`], [`RunOutput`]);
@@ -27,6 +28,7 @@ pub mod neighbours;
 pub mod particles;
 pub mod solver;
 pub mod timestep;
+pub mod turbulence;
 pub mod vtk;
 
 use serde::{Deserialize, Serialize};

@@ -37,6 +37,11 @@ pub struct Particles {
     pub kind: Vec<Kind>,
     /// Permanent id.
     pub id: Vec<u32>,
+    /// k (m²/s²) of the k-ε closure (docs/sph.md §9); empty for the other
+    /// closures.
+    pub k: Vec<f64>,
+    /// ε (m²/s³) of the k-ε closure; empty for the other closures.
+    pub eps: Vec<f64>,
 }
 
 /// Geometry of the initial lattice.
@@ -106,6 +111,8 @@ impl Particles {
             mass: Vec::with_capacity(nf + nw),
             kind: Vec::with_capacity(nf + nw),
             id: Vec::with_capacity(nf + nw),
+            k: Vec::new(),
+            eps: Vec::new(),
         };
         let mut push = |x: f64, z: f64, u: f64, cell: f64, kind: Kind| {
             let id = p.x.len() as u32;
@@ -160,7 +167,7 @@ impl Particles {
     pub fn permute_with(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         let n = self.len();
         assert_eq!(order.len(), n, "a permutation of every particle");
-        let PermuteScratch { f, kind, id } = scratch;
+        let PermuteScratch { f, kind, id, turb } = scratch;
         for v in f.iter_mut() {
             v.resize(n, 0.0);
         }
@@ -213,6 +220,22 @@ impl Particles {
         std::mem::swap(&mut self.mass, fm);
         std::mem::swap(&mut self.kind, kind);
         std::mem::swap(&mut self.id, id);
+        if !self.k.is_empty() {
+            // the k-ε fields (docs/sph.md §9), the same gather
+            let [fk, fe] = turb;
+            fk.resize(n, 0.0);
+            fe.resize(n, 0.0);
+            let (k, e) = (&self.k[..n], &self.eps[..n]);
+            par_chunks([&mut fk[..], &mut fe[..]], n, CHUNK).for_each(|(lo, [tk, te])| {
+                for i in 0..tk.len() {
+                    let o = order[lo + i] as usize;
+                    tk[i] = k[o];
+                    te[i] = e[o];
+                }
+            });
+            std::mem::swap(&mut self.k, fk);
+            std::mem::swap(&mut self.eps, fe);
+        }
     }
 
     /// Indices sorted by permanent id (for output).
@@ -232,6 +255,7 @@ pub struct PermuteScratch {
     f: [Vec<f64>; 6],
     kind: Vec<Kind>,
     id: Vec<u32>,
+    turb: [Vec<f64>; 2],
 }
 
 /// Particles per chunk of the parallel per-particle loops ([`par_chunks`]):

@@ -44,6 +44,7 @@ use crate::kernel::{CubicSpline, Kernel, WendlandC2};
 use crate::neighbours::Grid;
 use crate::particles::{self, par_chunks, Kind, Lattice, Particles, CHUNK};
 use crate::timestep::{self, DtLimit};
+use crate::turbulence;
 
 /// Solver state (everything a checkpoint must hold is in `parts`, `t`,
 /// `step`; the rest is recomputed).
@@ -72,6 +73,9 @@ pub struct Solver {
     pub timings: Timings,
     /// Thread pool for the parallel passes (`None` = rayon's global pool).
     pub pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+    /// The k-ε transport (docs/sph.md §9), `None` for the other closures.
+    pub turbulence: Option<turbulence::Model>,
+    turbulence_next: Vec<[f64; 2]>,
     grid: Grid,
     saved: [Vec<f64>; 5],
     order: Vec<u32>,
@@ -111,7 +115,42 @@ pub struct StateDiag {
 impl Solver {
     /// Initial state from a case and an initial velocity profile u0(z).
     pub fn new(case: &Case, u0: &dyn Fn(f64) -> f64) -> Solver {
-        let (parts, lattice) = Particles::lattice(case, u0);
+        Solver::new_with(case, u0, None)
+    }
+
+    /// Initial state from a case, an initial velocity profile u0(z) and,
+    /// for the k-ε closure, initial (k, ε)(z) (m²/s², m²/s³); without them
+    /// (or for a rest start) k-ε starts from the local equilibrium of u0
+    /// ([`turbulence::Model::seed`]). The wall layer takes ε from the wall
+    /// function (docs/sph.md §9). Other closures ignore `turb0`.
+    pub fn new_with(
+        case: &Case,
+        u0: &dyn Fn(f64) -> f64,
+        turb0: Option<&dyn Fn(f64) -> (f64, f64)>,
+    ) -> Solver {
+        let (mut parts, lattice) = Particles::lattice(case, u0);
+        if let Some(m) = turbulence::Model::of(&Params::of(case)) {
+            let dz = 0.5 * lattice.dz;
+            let (k, eps) = parts
+                .z
+                .iter()
+                .map(|&z| {
+                    let (k, e) = match turb0 {
+                        Some(t) => t(z),
+                        None => m.seed(z, (u0(z + dz) - u0(z - dz)) / (2.0 * dz)),
+                    };
+                    let k = k.max(turbulence::K_FLOOR);
+                    let e = if m.in_wall_layer(z) {
+                        m.wall_epsilon(z, k)
+                    } else {
+                        e.max(turbulence::EPS_FLOOR)
+                    };
+                    (k, e)
+                })
+                .unzip();
+            parts.k = k;
+            parts.eps = eps;
+        }
         Solver::from_parts(case, parts, lattice, 0.0, 0)
     }
 
@@ -129,6 +168,8 @@ impl Solver {
         let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
         let grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
         Solver {
+            turbulence: turbulence::Model::of(&prm),
+            turbulence_next: Vec::new(),
             prm,
             kernel: case.sph.kernel,
             integrator: case.sph.integrator,
@@ -276,6 +317,7 @@ impl Solver {
             (self.dt, self.limit) = timestep::dt(&self.prm, &self.parts, &self.fields);
         }
         let dt = self.dt;
+        self.advance_turbulence(k, dt);
         let dbc = self.prm.wall == physics::WallKind::Dbc;
         {
             let p = &mut self.parts;
@@ -347,6 +389,22 @@ impl Solver {
         self.timings.update += (t4 - t3).as_secs_f64() + t6.elapsed().as_secs_f64();
     }
 
+    /// k and ε by dt from the fields of the current evaluation (k-ε only,
+    /// docs/sph.md §9; the particles have not moved since it).
+    fn advance_turbulence<K: Kernel>(&mut self, k: K, dt: f64) {
+        if let Some(m) = &self.turbulence {
+            turbulence::advance(
+                k,
+                m,
+                &self.grid,
+                &mut self.parts,
+                &self.fields,
+                dt,
+                &mut self.turbulence_next,
+            );
+        }
+    }
+
     /// One predictor–corrector step. `sample` is called on φ^n after the
     /// first evaluation (fields valid), before anything moves.
     fn step_pc(&mut self, sample: &mut dyn FnMut(&Solver)) {
@@ -357,6 +415,10 @@ impl Solver {
             let (dt, limit) = timestep::dt(&s.prm, &s.parts, &s.fields);
             s.dt = dt;
             s.limit = limit;
+            match s.kernel {
+                KernelKind::Cubic => s.advance_turbulence(CubicSpline::new(s.prm.h), dt),
+                KernelKind::Wendland => s.advance_turbulence(WendlandC2::new(s.prm.h), dt),
+            }
             let p = &mut s.parts;
             for (sv, v) in s.saved.iter_mut().zip([&p.x, &p.z, &p.u, &p.w, &p.rho]) {
                 sv.clear();
@@ -536,6 +598,12 @@ impl Solver {
             tau_model: rho * f.stress[a][1],
             tau_visc: rho * self.prm.nu0 * f.a[a].grad[1],
             drag: self.prm.drag.acceleration(p.z[a], p.u[a]),
+            k: p.k.get(a).copied().unwrap_or(f64::NAN),
+            eps: p.eps.get(a).copied().unwrap_or(f64::NAN),
+            nut: match self.prm.closure {
+                physics::Closure::KEpsilon(ke) => ke.eddy_viscosity(p.k[a], p.eps[a]),
+                c => c.eddy_viscosity_of(p.z[a], f.a[a].grad),
+            },
         }
     }
 
