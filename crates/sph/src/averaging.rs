@@ -570,6 +570,9 @@ mod tests {
                 tau_model: 0.5,
                 tau_visc: 0.25,
                 drag: -1.0,
+                k: f64::NAN,
+                eps: f64::NAN,
+                nut: 1e-4,
             };
             acc.add(z, &s);
         }

@@ -240,11 +240,11 @@ const WALL_CHUNK: usize = 32;
 
 /// Pair geometry of one block: x_a − x_b, z_a − z_b, r², and F_ab (0
 /// outside the support, for b = a and past the range).
-struct Block<V> {
-    dx: V,
-    dz: V,
-    r2: V,
-    f: V,
+pub(crate) struct Block<V> {
+    pub(crate) dx: V,
+    pub(crate) dz: V,
+    pub(crate) r2: V,
+    pub(crate) f: V,
 }
 
 /// The four values v[j..j + LANES] of a padded field.
@@ -255,7 +255,7 @@ struct Block<V> {
 /// in bounds; without the per-block bounds checks the block loop is about a
 /// third shorter.
 #[inline(always)]
-fn lanes(v: &[f64], j: usize) -> &[f64; LANES] {
+pub(crate) fn lanes(v: &[f64], j: usize) -> &[f64; LANES] {
     debug_assert!(j + LANES <= v.len());
     // SAFETY: j + LANES <= v.len() (see above); [f64; LANES] has the
     // alignment of f64.
@@ -363,12 +363,13 @@ macro_rules! blocks {
         }
     }};
 }
+pub(crate) use blocks;
 
 /// Minimum image of x distances on the lanes: d − L where d > L/2, d + L
 /// where d < −L/2 (as [`Grid::dx`], lane by lane, with no call in the block
 /// loop so that its sums stay in registers).
 #[inline(always)]
-fn min_image_lanes<S: Lanes>(s: S, d: S::V, period: f64) -> S::V {
+pub(crate) fn min_image_lanes<S: Lanes>(s: S, d: S::V, period: f64) -> S::V {
     let (p, half) = (s.splat(period), s.splat(0.5 * period));
     let above = s.gt(d, half);
     let below = s.lt(d, s.sub(s.splat(0.0), half));
@@ -377,7 +378,7 @@ fn min_image_lanes<S: Lanes>(s: S, d: S::V, period: f64) -> S::V {
 }
 
 /// Lane positions 0, 1, …, LANES − 1.
-const IOTA: [f64; LANES] = {
+pub(crate) const IOTA: [f64; LANES] = {
     let mut v = [0.0; LANES];
     let mut l = 0;
     while l < LANES {
@@ -389,13 +390,13 @@ const IOTA: [f64; LANES] = {
 
 /// Sum of the partial sums of one quantity, in a fixed order.
 #[inline(always)]
-fn total<S: Lanes>(s: S, v: S::V) -> f64 {
+pub(crate) fn total<S: Lanes>(s: S, v: S::V) -> f64 {
     let v = s.store(v);
     (v[0] + v[1]) + (v[2] + v[3])
 }
 
 /// Resize a padded field (n + LANES entries, padding `pad`).
-fn padded(v: &mut Vec<f64>, n: usize, pad: f64) {
+pub(crate) fn padded(v: &mut Vec<f64>, n: usize, pad: f64) {
     v.resize(n + LANES, pad);
     v[n..].iter_mut().for_each(|x| *x = pad);
 }
@@ -445,7 +446,7 @@ pub fn prepare(pt: &Particles, f: &mut Fields) {
 /// The vector lanes this CPU has, best first (checked once).
 #[cfg(target_arch = "x86_64")]
 #[derive(Debug, Clone, Copy)]
-enum Vector {
+pub(crate) enum Vector {
     /// AVX2 operations with AVX-512VL's 32 registers.
     Wide(crate::lanes::Avx2),
     Avx2(crate::lanes::Avx2),
@@ -453,7 +454,7 @@ enum Vector {
 }
 
 #[cfg(target_arch = "x86_64")]
-fn vector() -> Vector {
+pub(crate) fn vector() -> Vector {
     static HAS: std::sync::OnceLock<Vector> = std::sync::OnceLock::new();
     *HAS.get_or_init(|| match crate::lanes::Avx2::new() {
         Some(v) if v.wide_registers() => Vector::Wide(v),
@@ -488,6 +489,7 @@ macro_rules! dispatch {
         }
     }};
 }
+pub(crate) use dispatch;
 
 /// `entries!(module, kernel_fn, (arg: Type, …) -> Out)`: the entry points
 /// `module::avx2` (AVX2) and `module::wide` (AVX2 + AVX-512VL registers) of
@@ -514,6 +516,7 @@ macro_rules! entries {
         }
     };
 }
+pub(crate) use entries;
 
 /// Pass W: what every particle shows its neighbours, with the Adami wall
 /// extrapolation (W.1–W.2). [`prepare`] must have run for these positions.

@@ -75,7 +75,7 @@ pub struct Solver {
     pub pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     /// The k-ε transport (docs/sph.md §9), `None` for the other closures.
     pub turbulence: Option<turbulence::Model>,
-    turbulence_next: Vec<[f64; 2]>,
+    turbulence_inputs: turbulence::Inputs,
     grid: Grid,
     saved: [Vec<f64>; 5],
     order: Vec<u32>,
@@ -169,7 +169,7 @@ impl Solver {
         let grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
         Solver {
             turbulence: turbulence::Model::of(&prm),
-            turbulence_next: Vec::new(),
+            turbulence_inputs: Default::default(),
             prm,
             kernel: case.sph.kernel,
             integrator: case.sph.integrator,
@@ -197,6 +197,11 @@ impl Solver {
                 .build()
                 .expect("a rayon thread pool"),
         ));
+    }
+
+    /// The cell grid of the current particle order.
+    pub fn grid(&self) -> &Grid {
+        &self.grid
     }
 
     /// Number of fluid particles.
@@ -400,7 +405,7 @@ impl Solver {
                 &mut self.parts,
                 &self.fields,
                 dt,
-                &mut self.turbulence_next,
+                &mut self.turbulence_inputs,
             );
         }
     }

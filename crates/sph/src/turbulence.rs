@@ -42,9 +42,13 @@
 use physics::{Closure, Drag, KEpsilon};
 use rayon::prelude::*;
 
-use crate::forces::{for_each_pair, Fields, Params};
+use crate::forces::{
+    blocks, dispatch, entries, lanes, min_image_lanes, padded, total, vector, Block, Fields,
+    Params, Vector, IOTA, LANES, LANES_LIMIT,
+};
 use crate::kernel::Kernel;
-use crate::neighbours::Grid;
+use crate::lanes::{Lanes, Portable};
+use crate::neighbours::{Grid, Segment};
 use crate::particles::{par_chunks, Kind, Particles, CHUNK};
 
 /// Smallest k (m²/s²) after an update.
@@ -127,7 +131,9 @@ impl Model {
             .length(z)
             .max(ke.kappa * 0.5 * self.wall_layer);
         let rest = (REST_SEED * self.shear_velocity).powi(2) / ke.c_mu.sqrt();
-        let k = (l * l * dudz * dudz / ke.c_mu.sqrt()).max(rest).max(K_FLOOR);
+        let k = (l * l * dudz * dudz / ke.c_mu.sqrt())
+            .max(rest)
+            .max(K_FLOOR);
         let eps = if self.in_wall_layer(z) {
             self.wall_epsilon(z, k)
         } else {
@@ -137,10 +143,61 @@ impl Model {
     }
 }
 
+/// Per-particle inputs of the sums (padded by [`LANES`] like [`Fields`]):
+/// k, ε, D_k = ν0 + ν_t/σ_k, D_ε = ν0 + ν_t/σ_ε, and ε_s(k) of the surface
+/// images (E.4); zero for walls, which take no part.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    k: Vec<f64>,
+    eps: Vec<f64>,
+    dk: Vec<f64>,
+    de: Vec<f64>,
+    es: Vec<f64>,
+    next: Vec<[f64; 2]>,
+}
+
+impl Inputs {
+    /// The inputs of the particles' current k and ε.
+    pub fn fill(&mut self, m: &Model, pt: &Particles) {
+        let t = self;
+        let n = pt.len();
+        let ke = &m.ke;
+        let height = m.height();
+        for v in [&mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es] {
+            padded(v, n, 0.0);
+        }
+        {
+            par_chunks(
+                [&mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es],
+                n,
+                CHUNK,
+            )
+            .for_each(|(lo, [k, e, dk, de, es])| {
+                for i in 0..k.len() {
+                    let a = lo + i;
+                    if pt.kind[a] == Kind::Fluid {
+                        let nut = ke.eddy_viscosity(pt.k[a], pt.eps[a]);
+                        (k[i], e[i]) = (pt.k[a], pt.eps[a]);
+                        dk[i] = m.nu0 + nut / ke.sigma_k;
+                        de[i] = m.nu0 + nut / ke.sigma_e;
+                        // ε_s only where surface images are taken (E.4)
+                        es[i] = if m.depth - pt.z[a] < 2.0 * m.support {
+                            ke.surface_dissipation(pt.k[a], height)
+                        } else {
+                            0.0
+                        };
+                    } else {
+                        (k[i], e[i], dk[i], de[i], es[i]) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                    }
+                }
+            });
+        }
+    }
+}
+
 /// Advance k and ε of every fluid particle by dt (module docs), with the
-/// fields of pass A on the current positions (∇u, V). `next` is scratch
+/// fields of pass A on the current positions (∇u, V). `t` is scratch
 /// space (kept to reuse its memory).
-#[allow(clippy::too_many_arguments)]
 pub fn advance<K: Kernel>(
     kern: K,
     m: &Model,
@@ -148,93 +205,140 @@ pub fn advance<K: Kernel>(
     pt: &mut Particles,
     f: &Fields,
     dt: f64,
-    next: &mut Vec<[f64; 2]>,
+    t: &mut Inputs,
 ) {
     let n = pt.len();
-    next.clear();
+    t.fill(m, pt);
+    let mut next = std::mem::take(&mut t.next);
     next.resize(n, [0.0; 2]);
     {
-        let pt = &*pt;
-        par_chunks([&mut next[..]], n, CHUNK).for_each(|(lo, [out])| {
+        let (pt, t) = (&*pt, &*t);
+        par_chunks([&mut next[..]], n, PASS_CHUNK).for_each(|(lo, [out])| {
             for (i, o) in out.iter_mut().enumerate() {
                 let a = lo + i;
                 *o = if pt.kind[a] == Kind::Fluid {
-                    updated(kern, m, grid, pt, f, a, dt)
+                    let za = pt.z[a];
+                    let (top, bottom) = (m.depth - za < m.support, za - m.bed < m.support);
+                    let (lk, le) =
+                        dispatch!(sums, sums_entry, (kern, m, grid, f, t, a, top, bottom));
+                    updated(m, pt, f, t, a, dt, lk, le)
                 } else {
                     [pt.k[a], pt.eps[a]]
                 };
             }
         });
     }
-    let nr = &*next;
     par_chunks([&mut pt.k, &mut pt.eps], n, CHUNK).for_each(|(lo, [k, e])| {
         for i in 0..k.len() {
-            [k[i], e[i]] = nr[lo + i];
+            [k[i], e[i]] = next[lo + i];
         }
     });
+    t.next = next;
 }
 
-/// (k, ε) of fluid particle a after dt (module docs).
-#[inline]
-fn updated<K: Kernel>(
+/// Particles per task of the sums (as pass A).
+const PASS_CHUNK: usize = 64;
+
+/// L[D_k; k] and L[D_ε; ε] of fluid particle a (E.3) with the images of
+/// (E.4) when a is within 2h of the surface (`top`) and of the bed (k only,
+/// `bottom`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn sums<S: Lanes, K: Kernel>(
+    s: S,
     kern: K,
     m: &Model,
     grid: &Grid,
-    pt: &Particles,
     f: &Fields,
+    t: &Inputs,
     a: usize,
-    dt: f64,
-) -> [f64; 2] {
-    let ke = &m.ke;
-    let (ka, ea) = (pt.k[a], pt.eps[a]);
-    let za = pt.z[a];
-    let nut_a = ke.eddy_viscosity(ka, ea);
-    let (dka, dea) = (m.nu0 + nut_a / ke.sigma_k, m.nu0 + nut_a / ke.sigma_e);
-    let s2 = m.support * m.support;
-    let top = m.depth - za < m.support;
-    let bottom = za - m.bed < m.support;
-    let height = m.height();
-    // r² F(r)/(r² + η²) of an image at squared distance r2 (0 outside the support)
-    let image = |r2: f64| {
-        if r2 < s2 {
-            r2 * kern.f(r2.sqrt()) / (r2 + m.eta2)
-        } else {
-            0.0
-        }
-    };
-    let (mut lk, mut le) = (0.0, 0.0);
-    for_each_pair(kern, grid, f, a, |b, dx, _dz, r2, fab| {
-        if pt.kind[b] != Kind::Fluid {
-            return;
-        }
-        let (kb, eb) = (pt.k[b], pt.eps[b]);
-        let nut_b = ke.eddy_viscosity(kb, eb);
-        let ck = dka + m.nu0 + nut_b / ke.sigma_k;
-        let ce = dea + m.nu0 + nut_b / ke.sigma_e;
-        let vb = f.vol[b];
-        let w = vb * r2 * fab / (r2 + m.eta2);
-        lk += ck * (ka - kb) * w;
-        le += ce * (ea - eb) * w;
+    top: bool,
+    bottom: bool,
+) -> (f64, f64) {
+    let (ka, ea) = (s.splat(t.k[a]), s.splat(t.eps[a]));
+    let (dka, dea) = (s.splat(t.dk[a]), s.splat(t.de[a]));
+    let eta2 = s.splat(m.eta2);
+    let s2 = s.splat(m.support * m.support);
+    let zero = s.splat(0.0);
+    let two = s.splat(2.0);
+    let za = f.z[a];
+    // z_a + z_b − 2 z_plane = the vertical distance of b's image
+    let (top_off, bed_off) = (s.splat(za - 2.0 * m.depth), s.splat(za - 2.0 * m.bed));
+    let mut acc = [zero; 2];
+    blocks!(s, grid, &f.x, &f.z, a, |r| kern.f_lanes(s, r), |j, b| {
+        let (kb, eb) = (s.load(lanes(&t.k, j)), s.load(lanes(&t.eps, j)));
+        let (dkb, deb) = (s.load(lanes(&t.dk, j)), s.load(lanes(&t.de, j)));
+        let v = s.mul(s.load(lanes(&f.vol, j)), s.load(lanes(&f.fluid, j)));
+        let zb = s.load(lanes(&f.z, j));
+        let (ck, ce) = (s.add(dka, dkb), s.add(dea, deb));
+        let w = s.mul(v, s.div(s.mul(b.r2, b.f), s.add(b.r2, eta2)));
+        let dkab = s.mul(ck, s.sub(ka, kb));
+        acc[0] = s.add(acc[0], s.mul(dkab, w));
+        acc[1] = s.add(acc[1], s.mul(s.mul(ce, s.sub(ea, eb)), w));
         if top {
-            // the image of b above the surface (E.4)
-            let dzi = za + pt.z[b] - 2.0 * m.depth;
-            let wi = vb * image(dx * dx + dzi * dzi);
-            let es = ke.surface_dissipation(kb, height);
-            lk += ck * (ka - kb) * wi;
-            le += ce * (ea - (2.0 * es - eb)) * wi;
+            let wi = image(s, kern, b, v, s.add(zb, top_off), s2, eta2);
+            let es = s.load(lanes(&t.es, j));
+            acc[0] = s.add(acc[0], s.mul(dkab, wi));
+            let ei = s.sub(s.mul(two, es), eb);
+            acc[1] = s.add(acc[1], s.mul(s.mul(ce, s.sub(ea, ei)), wi));
         }
         if bottom {
-            // the image of b below the bed (k only)
-            let dzi = za + pt.z[b] - 2.0 * m.bed;
-            lk += ck * (ka - kb) * vb * image(dx * dx + dzi * dzi);
+            let wi = image(s, kern, b, v, s.add(zb, bed_off), s2, eta2);
+            acc[0] = s.add(acc[0], s.mul(dkab, wi));
         }
     });
+    let (lk, mut le) = (total(s, acc[0]), total(s, acc[1]));
     if top {
         // a's own image (its k term is 0)
         let dzi = 2.0 * (za - m.depth);
-        let es = ke.surface_dissipation(ka, height);
-        le += 2.0 * dea * (ea - (2.0 * es - ea)) * f.vol[a] * image(dzi * dzi);
+        let r2 = dzi * dzi;
+        if r2 < m.support * m.support && r2 > 0.0 {
+            let w = f.vol[a] * r2 * kern.f(r2.sqrt()) / (r2 + m.eta2);
+            le += 2.0 * t.de[a] * (t.eps[a] - (2.0 * t.es[a] - t.eps[a])) * w;
+        }
     }
+    (lk, le)
+}
+
+/// V_b r² F(r)/(r² + η²) of the images at vertical distance `dzi` from a
+/// (the horizontal distance is b's), 0 where b is no neighbour of a (F = 0:
+/// b = a, past the segment) or the image lies outside the support.
+#[inline(always)]
+fn image<S: Lanes, K: Kernel>(
+    s: S,
+    kern: K,
+    b: &Block<S::V>,
+    v: S::V,
+    dzi: S::V,
+    s2: S::V,
+    eta2: S::V,
+) -> S::V {
+    let zero = s.splat(0.0);
+    let r2 = s.add(s.mul(b.dx, b.dx), s.mul(dzi, dzi));
+    let fi = kern.f_lanes(s, s.sqrt(r2));
+    let wi = s.mul(v, s.div(s.mul(r2, fi), s.add(r2, eta2)));
+    let inside = s.and(s.lt(b.f, zero), s.and(s.lt(r2, s2), s.gt(r2, zero)));
+    s.select(inside, wi, zero)
+}
+
+entries!(sums_entry, sums, (kern: K, m: &Model, grid: &Grid, f: &Fields, t: &Inputs, a: usize, top: bool, bottom: bool) -> (f64, f64));
+
+/// (k, ε) of fluid particle a after dt (module docs), from its sums.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn updated(
+    m: &Model,
+    pt: &Particles,
+    f: &Fields,
+    t: &Inputs,
+    a: usize,
+    dt: f64,
+    lk: f64,
+    le: f64,
+) -> [f64; 2] {
+    let ke = &m.ke;
+    let (ka, ea) = (t.k[a], t.eps[a]);
+    let za = pt.z[a];
     let ua = pt.u[a];
     let (s_k, _) = ke.drag_sources(m.drag.coefficient_at(za), ua, ka, ea);
     let wall = m.in_wall_layer(za);
@@ -243,7 +347,7 @@ fn updated<K: Kernel>(
         let tau_w = ke.wall_shear(ua, ka, y, m.nu0);
         ke.wall_production(tau_w, ka, y)
     } else {
-        physics::closures::shear_production(nut_a, f.a[a].grad)
+        physics::closures::shear_production(ke.eddy_viscosity(ka, ea), f.a[a].grad)
     };
     let rate = ea / ka;
     let k1 = ((ka + dt * (lk + p + s_k)) / (1.0 + dt * rate)).max(K_FLOOR);
@@ -254,4 +358,118 @@ fn updated<K: Kernel>(
         (num / (1.0 + dt * ke.c2 * rate)).max(EPS_FLOOR)
     };
     [k1, e1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::WendlandC2;
+    use crate::solver::Solver;
+
+    /// The paper case at 4 mm with k-ε, at rest, every fluid particle given
+    /// (k, ε) = `field(z)`, evaluated (sorted, pass W and A), with its
+    /// model and inputs.
+    fn evaluated(field: &dyn Fn(f64) -> (f64, f64)) -> (Solver, Model, Inputs) {
+        let case = physics::Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004", "turbulence.model=k-epsilon"])
+            .unwrap();
+        let mut s = Solver::new(&case, &|_| 0.0);
+        for a in 0..s.parts.len() {
+            (s.parts.k[a], s.parts.eps[a]) = field(s.parts.z[a]);
+        }
+        s.evaluate();
+        let m = s.turbulence.expect("a k-ε model");
+        let mut t = Inputs::default();
+        t.fill(&m, &s.parts);
+        (s, m, t)
+    }
+
+    /// L[D_k; k] and L[D_ε; ε] of every fluid particle, with its height.
+    fn laplacians(s: &Solver, m: &Model, t: &Inputs) -> Vec<(f64, f64, f64)> {
+        let kern = WendlandC2::new(s.prm.h);
+        (0..s.parts.len())
+            .filter(|&a| s.parts.kind[a] == Kind::Fluid)
+            .map(|a| {
+                let z = s.parts.z[a];
+                let (top, bottom) = (m.depth - z < m.support, z - m.bed < m.support);
+                let (lk, le) = sums(Portable, kern, m, s.grid(), &s.fields, t, a, top, bottom);
+                (z, lk, le)
+            })
+            .collect()
+    }
+
+    /// (E.3) is D ∇²φ for a quadratic φ = c z² with a uniform D (ν_t
+    /// uniform: ε ∝ k²), away from the bed and the surface: within 2 %,
+    /// the error of the Morris form on the 4 × 3.87 mm lattice with h = 2 d_p.
+    #[test]
+    fn diffusion_of_a_quadratic_field_is_its_laplacian() {
+        let (c, k0, nut) = (5.0, 1e-3, 1e-4);
+        let ke = KEpsilon::standard(0.41);
+        let field = |z: f64| {
+            let k = k0 + c * z * z;
+            (k, ke.c_mu * k * k / nut)
+        };
+        let (s, m, t) = evaluated(&field);
+        let d = m.nu0 + nut / ke.sigma_k;
+        let interior: Vec<_> = laplacians(&s, &m, &t)
+            .into_iter()
+            .filter(|&(z, _, _)| z - m.bed > m.support && m.depth - z > m.support)
+            .collect();
+        assert!(interior.len() > 100);
+        for (z, lk, _) in interior {
+            let want = d * 2.0 * c;
+            assert!(
+                (lk / want - 1.0).abs() < 0.02,
+                "z = {z}: L[k] = {lk}, D k'' = {want}"
+            );
+        }
+    }
+
+    /// The surface images (E.4): k has no flux through z = H (a uniform k
+    /// stays uniform everywhere, bed images included), and ε is pulled to
+    /// ε_s(k) there: with ε = ε_s uniform nothing moves, with ε = 2 ε_s the
+    /// particles within 2h of the surface lose ε and no other particle does.
+    #[test]
+    fn surface_images_hold_k_and_pull_epsilon_to_its_surface_value() {
+        let ke = KEpsilon::standard(0.41);
+        let k0 = 2e-3;
+        let case = physics::Case::paper();
+        let es = ke.surface_dissipation(k0, case.flow.depth - case.bed.level);
+        for (scale, moves) in [(1.0, false), (2.0, true)] {
+            let (s, m, t) = evaluated(&|_| (k0, scale * es));
+            for (z, lk, le) in laplacians(&s, &m, &t) {
+                assert_eq!(lk, 0.0, "z = {z}: a uniform k diffuses");
+                let near = m.depth - z < m.support;
+                if moves && near {
+                    assert!(le < 0.0, "z = {z}: ε above ε_s does not fall ({le})");
+                } else {
+                    assert!(le.abs() < 1e-9 * es, "z = {z}: L[ε] = {le}");
+                }
+            }
+        }
+    }
+
+    /// The start: the local equilibrium of the velocity's shear where no
+    /// fields are given (ν_t = l² |∂u/∂z|, so P = ε), the wall function in
+    /// the wall layer, and never below the rest seed.
+    #[test]
+    fn seed_is_the_local_equilibrium_and_the_wall_function() {
+        let case = physics::Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004", "turbulence.model=k-epsilon"])
+            .unwrap();
+        let m = Model::of(&Params::of(&case)).unwrap();
+        let ke = m.ke;
+        let (z, dudz) = (0.02, 8.0);
+        let (k, e) = m.seed(z, dudz);
+        let l = Closure::KEpsilon(ke).length(z);
+        let nut = ke.eddy_viscosity(k, e);
+        assert!((nut / (l * l * dudz) - 1.0).abs() < 1e-12, "ν_t {nut}");
+        assert!((nut * dudz * dudz / e - 1.0).abs() < 1e-12, "P/ε");
+        let zw = m.bed + 0.5 * m.wall_layer;
+        let (kw, ew) = m.seed(zw, dudz);
+        assert_eq!(ew, ke.wall_dissipation(kw, zw - m.bed));
+        let (kr, _) = m.seed(z, 0.0);
+        let rest = (REST_SEED * m.shear_velocity).powi(2) / ke.c_mu.sqrt();
+        assert!((kr / rest - 1.0).abs() < 1e-12);
+    }
 }

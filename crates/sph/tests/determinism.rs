@@ -25,7 +25,7 @@ fn state_after(threads: usize, case: &Case, steps: usize) -> sph::particles::Par
 
 #[test]
 fn one_and_two_threads_bitwise_equal() {
-    for (model, integrator) in ["mixing-length", "sps"]
+    for (model, integrator) in ["mixing-length", "sps", "k-epsilon"]
         .into_iter()
         .flat_map(|m| physics::Integrator::ALL.iter().map(move |i| (m, i.name())))
     {
@@ -47,6 +47,9 @@ fn one_and_two_threads_bitwise_equal() {
         assert_eq!(bits(&a.u), bits(&b.u));
         assert_eq!(bits(&a.w), bits(&b.w));
         assert_eq!(bits(&a.rho), bits(&b.rho));
+        assert_eq!(bits(&a.k), bits(&b.k), "{model}, {integrator}: k differs");
+        assert_eq!(bits(&a.eps), bits(&b.eps));
+        assert_eq!(a.k.is_empty(), model != "k-epsilon");
         assert_eq!(a.id, b.id);
     }
 }

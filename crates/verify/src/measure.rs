@@ -40,7 +40,8 @@ pub struct RunMetrics {
     #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_u_transient: f64,
     /// E_u against the 1-D transient of the run's *own* closure from the
-    /// same start (the reference's start profile) over the same window:
+    /// same start (the reference's start profile; for k-ε s × its own
+    /// steady state, `schedule::start_tables`) over the same window:
     /// the verification of the closure's SPH implementation; equal to
     /// `e_u_transient` when the run has the reference's closure
     /// (docs/validation.md §6d).
@@ -259,6 +260,18 @@ pub fn measure(
     // against itself; run at least to the end of the SPH run.
     let e_u_closure = if case.turbulence == reference.turbulence {
         e_u_transient
+    } else if case.turbulence.model == physics::TurbulenceModel::KEpsilon {
+        // k-ε starts from s × its own steady state (`schedule::start_tables`)
+        let own = column::spinup(
+            case,
+            column::Start::Scaled(reference.start_scale),
+            column::SpinupOptions {
+                tolerance: 0.01,
+                t_min: t_end,
+                ..Default::default()
+            },
+        )?;
+        vs_transient(&own, "E_u (own closure, transient)")?
     } else {
         let steady = &reference.steady.profile;
         let s = reference.start_scale;

@@ -241,6 +241,37 @@ pub fn run_plans(
         .collect()
 }
 
+/// The start of an SPH run (docs/validation.md §6d): s × the reference's
+/// steady profile; a k-ε run starts from s × its own steady state instead,
+/// u s, k s², ε s³, the start of the column's own k-ε spin-up
+/// (`column::Start::Scaled`), since a k-ε start needs k and ε.
+pub fn start_tables(
+    case: &physics::Case,
+    reference: &Reference,
+    s: f64,
+) -> Result<StartTables, HarnessError> {
+    let own;
+    let steady = if case.turbulence.model == physics::TurbulenceModel::KEpsilon
+        && case.turbulence != reference.turbulence
+    {
+        own = column::solve_steady(case)?;
+        &own
+    } else {
+        &reference.steady
+    };
+    let p = &steady.profile;
+    let u = p.z.iter().zip(&p.u).map(|(&z, &u)| (z, s * u)).collect();
+    let turbulence = steady.turbulence.as_ref().map(|t| {
+        (0..t.z.len())
+            .map(|i| (t.z[i], s * s * t.k[i], s * s * s * t.epsilon[i]))
+            .collect()
+    });
+    Ok((u, turbulence))
+}
+
+/// The start tables of [`start_tables`]: (z, u) and, for k-ε, (z, k, ε).
+pub type StartTables = (Vec<(f64, f64)>, Option<Vec<(f64, f64, f64)>>);
+
 /// Run one SPH case and measure it against the reference.
 pub fn cross_check(
     plan: &RunPlan,
@@ -263,14 +294,10 @@ fn run_one(
     case.sph.average_from = plan.average_from;
     case.sph.t_end = plan.t_end;
     case.sph.init = physics::Init::Column;
-    let p = &reference.steady.profile;
-    let table: Vec<(f64, f64)> =
-        p.z.iter()
-            .zip(&p.u)
-            .map(|(&z, &u)| (z, plan.start_scale * u))
-            .collect();
+    let (table, turbulence) = start_tables(&plan.case, reference, plan.start_scale)?;
     let opts = sph::RunOptions {
         init_profile: Some(table),
+        init_turbulence: turbulence,
         t_end: Some(plan.t_end),
         threads: plan.threads,
         thread_budget,

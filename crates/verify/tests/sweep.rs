@@ -2,8 +2,8 @@
 //! docs/validation.md "Closure benchmark"), 1-D only: the rows are the
 //! closures asked for, the departures are those of the column model's own
 //! outputs from the mixing-length row (computed here again from
-//! `column::solve_steady`), k-ε has no SPH run and "—" in the SPH columns,
-//! and the report holds the table and the figure.
+//! `column::solve_steady`), every closure (k-ε too) is an SPH run with
+//! `--sph`, and the report holds the table and the figure.
 
 use physics::{Case, TurbulenceModel};
 use verify::studies::sweep::{self, Parameters};
@@ -120,26 +120,24 @@ fn departures_are_the_column_outputs_against_the_mixing_length_row() {
 }
 
 #[test]
-fn k_epsilon_has_no_sph_run_and_dashes_in_the_sph_columns() {
+fn every_closure_is_an_sph_run_and_rows_not_run_read_dashes() {
     let case = Case::paper();
     let (plan, _) = sweep::plan(&case, &parameters(), true, 0.85).unwrap();
     let verify::plan::Study::Sweep { closures, .. } = &plan.study else {
         panic!("not a sweep plan")
     };
     let planned: Vec<&str> = plan.runs.iter().map(|r| r.label.as_str()).collect();
-    let sph: Vec<&str> = closures
-        .iter()
-        .filter(|(_, c)| c.turbulence.model != TurbulenceModel::KEpsilon)
-        .map(|(l, _)| l.as_str())
-        .collect();
+    let sph: Vec<&str> = closures.iter().map(|(l, _)| l.as_str()).collect();
     assert_eq!(planned, sph);
-    assert_eq!(closures.len(), plan.runs.len() + 1);
+    assert!(closures
+        .iter()
+        .any(|(_, c)| c.turbulence.model == TurbulenceModel::KEpsilon));
     assert!(plan.runs.iter().all(|r| r.case.check_sph().is_ok()));
     // the plan file round-trips with the k-ε closure in it
     let text = plan.to_json().unwrap();
     verify::plan::StudyPlan::from_json(&text, std::path::Path::new("plan.json")).unwrap();
 
-    // the SPH columns of the table: "—" for k-ε, "-" for a row not run
+    // the SPH columns of the table: "-" for a row not run
     let dir = out_dir("dashes");
     let o = paper_sweep(&dir);
     let h = sweep::headers(true);
@@ -155,7 +153,7 @@ fn k_epsilon_has_no_sph_run_and_dashes_in_the_sph_columns() {
     }
     let ke = sweep::cells(o.rows.last().unwrap(), true);
     assert_eq!(ke.len(), h.len());
-    assert!(ke[one_d..].iter().all(|c| c == "—"), "{ke:?}");
+    assert!(ke[one_d..].iter().all(|c| c == "-"), "{ke:?}");
     let ml = sweep::cells(&o.rows[0], true);
     assert!(ml[one_d..].iter().all(|c| c == "-"), "{ml:?}");
     // an SPH sweep without its runs is refused, not reported with holes

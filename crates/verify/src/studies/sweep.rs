@@ -1,7 +1,7 @@
 //! The closure sweep (`roughbed sweep`): the closure benchmark table of
 //! docs/validation.md — mixing length with the case's z_m and variants,
-//! SPS with each C_s, laminar and k-ε, in 1-D always and in SPH optionally
-//! (not k-ε), the 1-D design outputs against the mixing-length 1-D
+//! SPS with each C_s, laminar and k-ε, in 1-D always and in SPH optionally,
+//! the 1-D design outputs against the mixing-length 1-D
 //! reference; a report with one table and one figure, and `summary.json`.
 
 use std::path::Path;
@@ -56,12 +56,6 @@ pub fn default_zero_references(case: &Case) -> Vec<f64> {
         .map(|z| (z * 1e9).round() / 1e9)
         .filter(|&z| mixing_length_with(case, z).is_ok())
         .collect()
-}
-
-/// Whether the SPH model solves the closure of `case` (k-ε is 1-D only,
-/// docs/physics.md §2.1).
-pub fn sph_solves(case: &Case) -> bool {
-    case.turbulence.model != physics::TurbulenceModel::KEpsilon
 }
 
 /// Relative departure of a 1-D design output from the mixing-length
@@ -127,7 +121,7 @@ pub struct SweepRow {
     pub e_u_1d_column: f64,
     /// 1-D solve time (s).
     pub seconds_1d: f64,
-    /// SPH metrics (with `--sph`, None for k-ε): `e_u` against the
+    /// SPH metrics (with `--sph`): `e_u` against the
     /// mixing-length reference, `e_u_closure` against the 1-D transient of
     /// the row's own closure.
     pub sph: Option<RunMetrics>,
@@ -149,7 +143,7 @@ pub struct SweepRow {
 
 /// The plan of [`sweep`]: the closures — mixing length with the case's z_m
 /// and with each of `parameters.zero_references`, SPS with each C_s,
-/// laminar, k-ε — each an SPH run with `sph_runs` except k-ε, all measured
+/// laminar, k-ε — each an SPH run with `sph_runs`, all measured
 /// against the mixing-length 1-D reference (returned with the plan).
 pub fn plan(
     case: &Case,
@@ -189,7 +183,6 @@ pub fn plan(
     let runs: Vec<PlannedRun> = if sph_runs {
         closures
             .iter()
-            .filter(|(_, c)| sph_solves(c))
             .map(|(label, c)| PlannedRun {
                 label: label.clone(),
                 case: c.clone(),
@@ -239,7 +232,7 @@ pub fn rows(
             "E_u (1-D, whole column)",
             metrics::column_deviation(&p.z, &p.u, &|z| u1.eval(z), c.flow.depth),
         )?;
-        let run = if sph_runs && sph_solves(c) {
+        let run = if sph_runs {
             Some(
                 runs.iter()
                     .find(|r| &r.label == label)
@@ -299,14 +292,9 @@ impl SweepOutcome {
     }
 }
 
-/// An SPH cell: "-" without SPH runs, "—" where SPH does not solve the
-/// closure (k-ε).
+/// An SPH cell: "-" without SPH runs.
 fn sph_cell(row: &SweepRow, v: impl Fn(&SweepRow) -> Option<String>) -> String {
-    match v(row) {
-        _ if row.sph.is_none() && row.model == physics::TurbulenceModel::KEpsilon => "—".into(),
-        Some(x) => x,
-        None => "-".into(),
-    }
+    v(row).unwrap_or_else(|| "-".into())
 }
 
 fn num(v: Option<f64>, p: usize) -> Option<String> {
@@ -470,8 +458,8 @@ pub fn collect(
              discharge (\"not judged\" when the window is too short, docs/usage.md §2.1), \
              wall seconds per simulated second, and the numerical viscosity of the pressure \
              pairs over the mixing-length 1-D eddy viscosity at mid-depth \
-             (docs/validation.md §1). — : SPH does not solve k-ε (docs/physics.md §2.1). \
-             Every metric of each run is in summary.json.",
+             (docs/validation.md §1). The k-ε run starts from its own steady state \
+             scaled (u s, k s², ε s³, docs/validation.md §6d). Every metric of each run is in summary.json.",
         );
     }
     for r in rows.iter().filter(|r| !r.warnings.is_empty()) {

@@ -101,8 +101,15 @@ pub fn plan(case: &Case, opts: &VerifyOptions) -> Result<(StudyPlan, Reference),
     };
     let reference = spec.solve()?;
     let (average_from, t_end) = timing(&case, &reference);
+    // the case's own closure names its runs (a k-ε or laminar case too)
+    let closure = match case.turbulence.model {
+        physics::TurbulenceModel::MixingLength => "mixing length",
+        physics::TurbulenceModel::Sps => "SPS-Smagorinsky",
+        physics::TurbulenceModel::Laminar => "laminar",
+        physics::TurbulenceModel::KEpsilon => "k-ε",
+    };
     let mut runs = vec![PlannedRun {
-        label: "mixing length (default scheme)".into(),
+        label: format!("{closure} (default scheme)"),
         case: case.clone(),
         start_scale: opts.start_scale,
         average_from,
@@ -111,7 +118,7 @@ pub fn plan(case: &Case, opts: &VerifyOptions) -> Result<(StudyPlan, Reference),
     }];
     if opts.paper {
         runs.push(PlannedRun {
-            label: "mixing length (paper scheme)".into(),
+            label: format!("{closure} (paper scheme)"),
             case: case.with_overrides(PAPER_SCHEME)?,
             out_dir: Some("sph-paper".into()),
             ..runs[0].clone()
