@@ -16,7 +16,7 @@ Examples:
   roughbed column --json                           summary as JSON
   roughbed column cases/laminar.toml --out p.csv   laminar case, profile to CSV
   roughbed column --set flow.depth=0.1 --set turbulence.model=sps
-  roughbed column --set turbulence.model=k-epsilon   standard k-epsilon (1-D only)
+  roughbed column --set turbulence.model=k-epsilon   standard k-epsilon
   roughbed column --discharge 0.02                 normal depth for q = 0.02 m^2/s
   roughbed column --discharge 0.02 --depth 0.06    slope for q and depth
 

@@ -25,7 +25,8 @@ Examples:
 
 Writes into --out (default out/sph-<case>): profile.csv (time-averaged bins:
 z, z_mean, u, w, rho, p, tau_model, tau_visc, tau_reynolds, tau_total, drag,
-u_rms, w_rms, samples; SI units in the header), planeflux.csv (x-momentum flux
+u_rms, w_rms, samples, k, epsilon, nut — k and epsilon nan unless the closure
+is k-epsilon; SI units in the header), planeflux.csv (x-momentum flux
 through horizontal planes by pair-force kind), history.csv (q, kinetic
 energy, max|u|, density spread, dt), windows.csv (<u> per bin per time
 window), summary.json, checkpoint.bin and vtk/particles_*.vtp with
@@ -262,6 +263,17 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         }
         _ => None,
     };
+    // k-ε: the column's k and ε, scaled as its own spin-up scales them
+    // (k s², ε s³, docs/column.md §7)
+    let init_turbulence = match (&steady, need_profile) {
+        (Some(st), true) => st.turbulence.as_ref().map(|t| {
+            let s = case.sph.init_scale;
+            (0..t.z.len())
+                .map(|i| (t.z[i], s * s * t.k[i], s * s * s * t.epsilon[i]))
+                .collect()
+        }),
+        _ => None,
+    };
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = stop.clone();
@@ -280,6 +292,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let opts = sph::RunOptions {
         init_profile,
+        init_turbulence,
         t_end: Some(t_end),
         checkpoint_dir: Some(ck_dir.clone()),
         resume: args.resume.is_some(),

@@ -1,9 +1,9 @@
 //! `turbulence.model = "k-epsilon"` through the real binary: the column
-//! commands run it (table, JSON, spin-up, regime warning), the SPH commands
-//! refuse it with exit code 2 naming the key, the value and the closures
-//! SPH supports (docs/physics.md §2.1, docs/column.md §7).
+//! commands run it (table, JSON, spin-up, regime warning), and `roughbed
+//! sph` runs it from the column's k and ε, writing their bin averages
+//! (docs/physics.md §2.1, docs/column.md §7, docs/sph.md §9).
 
-use crate::util::{fails, run, stderr, stdout};
+use crate::util::{fails, read, run, stderr, stdout, tmp_dir};
 
 const KEPS: &str = "turbulence.model=k-epsilon";
 
@@ -67,25 +67,56 @@ fn low_reynolds_number_warns() {
     );
 }
 
+/// A short run from the column's k-ε state: k and ε are averaged per bin
+/// (finite, positive, k of the order of the column's bulk k ≈ 3·10⁻³ m²/s²
+/// at 0.85 × the steady state), where other closures write nan.
 #[test]
-fn sph_commands_refuse_k_epsilon() {
-    for cmd in [
-        vec!["sph", "--t-end", "0.01"],
-        vec!["verify", "--quick"],
-        vec!["converge"],
-    ] {
-        let mut args = cmd.clone();
-        args.extend(["--set", KEPS, "--set", "sph.particle_spacing=0.004"]);
-        fails(
-            &args,
-            2,
-            &[
-                "turbulence.model",
-                "\"k-epsilon\"",
-                "1-D column model only",
-                "\"mixing-length\", \"sps\" and \"laminar\"",
-            ],
-        );
+fn sph_runs_k_epsilon_and_writes_k_and_epsilon() {
+    let dir = tmp_dir("keps-sph");
+    let o = run(&[
+        "sph",
+        "--set",
+        KEPS,
+        "--set",
+        "sph.particle_spacing=0.004",
+        "--set",
+        "sph.average_from=0",
+        "--init",
+        "column",
+        "--init-scale",
+        "0.85",
+        "--t-end",
+        "0.05",
+        "--out",
+        dir.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = read(&dir.join("profile.csv"));
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).expect(name);
+    let (ik, ie, inut, is) = (
+        col("k_in_m2_per_s2"),
+        col("epsilon_in_m2_per_s3"),
+        col("nut_in_m2_per_s"),
+        col("samples"),
+    );
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.parse().unwrap())
+                .collect::<Vec<f64>>()
+        })
+        // a bin no particle visited (the top one at 4 mm) is nan throughout
+        .filter(|r| r[is] > 0.0)
+        .collect();
+    assert!(rows.len() > 10);
+    for r in &rows {
+        assert!(r[ik] > 1e-4 && r[ik] < 2e-2, "k = {}", r[ik]);
+        assert!(r[ie] > 0.0 && r[ie].is_finite(), "ε = {}", r[ie]);
+        assert!(r[inut] > 0.0 && r[inut] < 1e-3, "ν_t = {}", r[inut]);
     }
 }
 

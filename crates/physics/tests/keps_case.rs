@@ -1,12 +1,12 @@
-//! `turbulence.model = "k-epsilon"` in the case vocabulary: a column-only
-//! closure (docs/physics.md §2.1).
+//! `turbulence.model = "k-epsilon"` in the case vocabulary: a closure of
+//! both models (docs/physics.md §2.1, docs/sph.md §9).
 
 use physics::{Case, TurbulenceModel};
 
-/// Accepted by the case, refused by the SPH checks with the key, the
-/// value and the closures SPH supports; a misspelt value lists it.
+/// Accepted by the case and by the SPH checks, from `--set` and from a
+/// case file; a misspelt value lists it.
 #[test]
-fn k_epsilon_is_column_only() {
+fn k_epsilon_is_a_closure_of_both_models() {
     let c = Case::paper()
         .with_overrides(&["turbulence.model=k-epsilon"])
         .unwrap();
@@ -15,16 +15,7 @@ fn k_epsilon_is_column_only() {
     assert!(c
         .with_overrides(&["turbulence.zero_reference=0.01"])
         .is_ok());
-    let m = c.check_sph().unwrap_err().to_string();
-    for needle in [
-        "turbulence.model",
-        "\"k-epsilon\"",
-        "1-D column model only",
-        "\"mixing-length\", \"sps\" and \"laminar\"",
-        "--set turbulence.model=k-epsilon",
-    ] {
-        assert!(m.contains(needle), "{needle}: {m}");
-    }
+    c.check_sph().unwrap();
     let m = Case::paper()
         .with_overrides(&["turbulence.model=k-eps"])
         .unwrap_err()
@@ -40,6 +31,6 @@ fn k_epsilon_is_column_only() {
         &[],
     )
     .unwrap();
-    let m = c.check_sph().unwrap_err().to_string();
-    assert!(m.starts_with("k.toml:3"), "{m}");
+    assert_eq!(c.turbulence.model, TurbulenceModel::KEpsilon);
+    c.check_sph().unwrap();
 }

@@ -71,8 +71,8 @@ choice! {
         Sps,
         /// No turbulence model: viscosity only.
         Laminar,
-        /// Standard k-ε (Launder–Spalding constants), 1-D column model only
-        /// (docs/physics.md §2.1); refused by [`Case::check_sph`](super::Case::check_sph).
+        /// Standard k-ε (Launder–Spalding constants), docs/physics.md §2.1;
+        /// in SPH per-particle transport (docs/sph.md §9).
         KEpsilon,
     }
 }
