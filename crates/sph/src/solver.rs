@@ -154,7 +154,8 @@ impl Solver {
         Solver::from_parts(case, parts, lattice, 0.0, 0)
     }
 
-    /// Solver around a given particle state.
+    /// Solver around a given particle state (for a k-ε case without k and ε
+    /// in `parts`, the rest seed of [`turbulence::Model::seed`]).
     pub fn from_parts(
         case: &Case,
         parts: Particles,
@@ -163,6 +164,13 @@ impl Solver {
         step: u64,
     ) -> Solver {
         let prm = Params::of(case);
+        let mut parts = parts;
+        if let Some(m) = turbulence::Model::of(&prm) {
+            if parts.k.len() != parts.len() || parts.eps.len() != parts.len() {
+                // a k-ε case around particles without k and ε: the rest seed
+                (parts.k, parts.eps) = parts.z.iter().map(|&z| m.seed(z, 0.0)).unzip();
+            }
+        }
         let support = 2.0 * prm.h;
         let hh = prm.depth - prm.bed;
         let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;

@@ -36,6 +36,8 @@ fn flight(integrator: &str) -> (sph::Solver, Case) {
         mass: vec![m; 2],
         kind: vec![Kind::Fluid, Kind::Wall],
         id: vec![0, 1],
+        k: Vec::new(),
+        eps: Vec::new(),
     };
     let s = sph::Solver::from_parts(&case, parts, Lattice::of(&case), 0.0, 0);
     (s, case)
