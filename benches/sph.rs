@@ -4,7 +4,8 @@
 //! and 400 wall particles) and on a 4× longer domain, laminar vs mixing length,
 //! 1 vs 2 threads, for the default kernel (Wendland h = 2 d_p with the
 //! kernel-gradient correction) and the paper's cubic h = 1.3 d_p; plus the
-//! predictor–corrector step for comparison. Throughput is reported in
+//! predictor–corrector step and the k-ε closure (its per-particle k and ε
+//! transport, docs/sph.md §9) for comparison. Throughput is reported in
 //! particle-steps (criterion "elements"); docs/performance.md has the figures.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -67,6 +68,7 @@ fn bench(c: &mut Criterion) {
             "predictor-corrector",
             threads,
         ));
+        cases.push(("wendland", "2.0", 0.2, "k-epsilon", "mean-drift", threads));
     }
     for (kernel, ratio, length, model, integrator, threads) in cases {
         let mut s = solver(length, model, kernel, ratio, integrator, threads);
