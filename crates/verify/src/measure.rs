@@ -3,6 +3,8 @@
 //! [`measure`] computes them all, [`pressure_share_mid`] and
 //! [`nu_numerical_mid`] are also what `roughbed sph` reports.
 
+use std::borrow::Cow;
+
 use physics::Case;
 use serde::Serialize;
 
@@ -116,6 +118,8 @@ pub struct Reference {
     pub relaxation_time: f64,
     /// The closure of the reference case.
     pub turbulence: physics::case::Turbulence,
+    /// The reference case (to follow its spin-up further, [`Reference::spinup_through`]).
+    pub case: Case,
 }
 
 impl Reference {
@@ -139,7 +143,33 @@ impl Reference {
             start_scale,
             relaxation_time,
             turbulence: case.turbulence.clone(),
+            case: case.clone(),
         })
+    }
+
+    /// The reference's spin-up through `t_end` (s): the stored one when it
+    /// reaches `t_end`, else the same spin-up (same case, start and
+    /// tolerance) run at least to `t_end`. The studies solve the reference
+    /// with `t_min` = the case's `sph.t_end` before [`crate::schedule::timing`]
+    /// moves the window to end at the relaxation time + the window (16.44 s
+    /// for a `--quick` case ending at 14 s); past its last snapshot
+    /// [`column::Spinup::profile_at`] holds the last profile, so the window
+    /// mean would be of a transient frozen for the last 2.44 s
+    /// (docs/validation.md §6d).
+    pub fn spinup_through(&self, t_end: f64) -> Result<Cow<'_, column::Spinup>, HarnessError> {
+        let last = self.spinup.history.last().map_or(0.0, |h| h.t);
+        if last >= t_end * (1.0 - 1e-12) {
+            return Ok(Cow::Borrowed(&self.spinup));
+        }
+        Ok(Cow::Owned(column::spinup(
+            &self.case,
+            column::Start::Scaled(self.start_scale),
+            column::SpinupOptions {
+                tolerance: self.spinup.tolerance,
+                t_min: t_end,
+                ..Default::default()
+            },
+        )?))
     }
 
     pub(crate) fn interpolator(&self) -> Result<Interpolator, HarnessError> {
@@ -198,6 +228,22 @@ pub fn sample_heights(p: &sph::BinProfile) -> Vec<f64> {
         .collect()
 }
 
+/// Time samples of [`window_mean`] in the averaging window.
+const WINDOW_SAMPLES: usize = 8;
+
+/// The 1-D transient u(z) at heights `zs` (m) averaged over the window
+/// [from, to] (s): the mean of [`WINDOW_SAMPLES`] profiles at the midpoints
+/// of equal parts of the window (exact for a transient linear in t).
+pub fn window_mean(spinup: &column::Spinup, zs: &[f64], from: f64, to: f64) -> Vec<f64> {
+    let n = WINDOW_SAMPLES;
+    let profiles: Vec<column::Profile> = (0..n)
+        .map(|k| spinup.profile_at(from + (k as f64 + 0.5) / n as f64 * (to - from)))
+        .collect();
+    zs.iter()
+        .map(|&z| profiles.iter().map(|p| p.velocity_at(z)).sum::<f64>() / n as f64)
+        .collect()
+}
+
 /// Metrics of an SPH output (docs/validation.md §1).
 pub fn measure(
     case: &Case,
@@ -226,18 +272,8 @@ pub fn measure(
     )?;
     // The 1-D transient from the same start, averaged over the same window.
     let t_end = out.stats.t;
-    let n_avg = 8;
     let vs_transient = |spinup: &column::Spinup, what: &'static str| {
-        let profiles: Vec<column::Profile> = (0..n_avg)
-            .map(|k| {
-                let t = average_from + (k as f64 + 0.5) / n_avg as f64 * (t_end - average_from);
-                spinup.profile_at(t)
-            })
-            .collect();
-        let transient: Vec<f64> = zs
-            .iter()
-            .map(|&z| profiles.iter().map(|p| p.velocity_at(z)).sum::<f64>() / n_avg as f64)
-            .collect();
+        let transient = window_mean(spinup, &zs, average_from, t_end);
         metric(
             what,
             metrics::binned_relative_l2(
@@ -253,7 +289,8 @@ pub fn measure(
         )
         .map(|e| e.value)
     };
-    let e_u_transient = vs_transient(&reference.spinup, "E_u (transient)")?;
+    let through = reference.spinup_through(t_end)?;
+    let e_u_transient = vs_transient(&through, "E_u (transient)")?;
     // The run's own closure from the same start profile (the reference's
     // start), when it differs from the reference's: the closure verified
     // against itself; run at least to the end of the SPH run.
@@ -330,4 +367,54 @@ pub fn measure(
         },
         bins: e_u.bins,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reference transient over a window that ends after the reference
+    /// spin-up stopped (a `--quick` case: spin-up to t_min = sph.t_end =
+    /// 14 s, window moved to 12.44–16.44 s) is the spin-up followed to the
+    /// window's end, not the last profile held (which is 0.1 % off in the
+    /// window mean, docs/validation.md §6d).
+    #[test]
+    fn the_reference_transient_covers_the_whole_window() {
+        let case = Case::paper();
+        let quick = case
+            .with_overrides(&["sph.particle_spacing=0.004", "sph.t_end=14"])
+            .unwrap();
+        let reference = Reference::new(&quick, 0.85, quick.sph.t_end).unwrap();
+        let (from, to) = crate::schedule::timing(&quick, &reference);
+        let stored_end = reference.spinup.history.last().unwrap().t;
+        assert!(
+            stored_end < to - 1.0,
+            "stored {stored_end}, window end {to}"
+        );
+        let full = column::spinup(
+            &quick,
+            column::Start::Scaled(0.85),
+            column::SpinupOptions {
+                tolerance: 0.01,
+                t_min: to,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let zs: Vec<f64> = (1..12).map(|k| 0.004 * k as f64 - 0.002).collect();
+        let want = window_mean(&full, &zs, from, to);
+        let got = window_mean(&reference.spinup_through(to).unwrap(), &zs, from, to);
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).abs() <= 1e-12 * w.abs(), "{g} vs {w}");
+        }
+        // the held profile differs measurably: what the fix removes
+        let held = window_mean(&reference.spinup, &zs, from, to);
+        let e = metrics::relative_l2(&held, &want).unwrap();
+        assert!(e > 3e-4, "held vs followed {e}");
+        // a spin-up that already reaches the end is used as it is
+        assert!(matches!(
+            reference.spinup_through(stored_end).unwrap(),
+            Cow::Borrowed(_)
+        ));
+    }
 }
