@@ -1,4 +1,8 @@
-//! SPH k-ε against the column's k-ε (docs/validation.md §8a): the paper
+//! Each closure's SPH implementation against the column under the same
+//! closure, where the column is the right reference (docs/validation.md
+//! §6d, §8a): k-ε, and SPS-Smagorinsky at C_s = 0.5.
+//!
+//! **k-ε** (§8a): the paper
 //! case with `turbulence.model = "k-epsilon"` at the CI size of `verify
 //! --quick` (d_p = 4 mm), the SPH run started from 0.85 × the column's k-ε
 //! steady state (u s, k s², ε s³) and averaged over the quick window, the
@@ -12,9 +16,18 @@
 //! (measured 0.003); and the transported fields themselves between the
 //! drag-zone top and H − 2h: k within 10 % (measured −5 … +2 %) and ν_t
 //! within 15 % (measured −10 … −4 %) of the column's.
+//!
+//! **SPS** (§6d): at the case's C_s = 0.15 the SPH run carries most of its
+//! stress in resolved fluctuations the 1-D SPS column cannot have, so the
+//! comparison there is a modelling result (regression-gated in
+//! `verify_quick`). At C_s = 0.5 the modelled stress dominates and the
+//! column is the reference for the operator itself: E_u against the 1-D
+//! SPS transient from the same start (0.85 × the mixing-length profile)
+//! over the same window ≤ 0.05, the target of the closure's verification
+//! (measured 0.012 at 4 mm and 0.0037 at 2 mm).
 
 use physics::Case;
-use verify::studies::verify::{verify, VerifyOptions};
+use verify::studies::verify::{plan, verify, VerifyOptions};
 
 #[test]
 fn sph_k_epsilon_follows_the_column_k_epsilon_at_4_mm() {
@@ -73,4 +86,38 @@ fn sph_k_epsilon_follows_the_column_k_epsilon_at_4_mm() {
     }
     assert!(checked >= 6, "{checked} bins in the band");
     let _ = std::fs::remove_dir_all(out_dir);
+}
+
+#[test]
+fn sph_sps_follows_the_column_sps_at_cs_0_5_at_4_mm() {
+    let case = Case::paper()
+        .with_overrides(&["turbulence.smagorinsky=0.5"])
+        .unwrap();
+    let opts = VerifyOptions {
+        quick: true,
+        start_scale: 0.85,
+        out_dir: std::env::temp_dir(),
+        threads: None,
+        paper: false,
+        sps: true,
+    };
+    let (plan, reference) = plan(&case, &opts).unwrap();
+    // the SPS run alone (the mixing-length run is verify_quick's)
+    let runs = plan.run_plans(std::path::Path::new("."), None);
+    let sps = runs
+        .iter()
+        .find(|r| r.case.turbulence.model == physics::TurbulenceModel::Sps)
+        .expect("an SPS run");
+    assert_eq!(sps.case.turbulence.smagorinsky, 0.5);
+    let sps = verify::schedule::RunPlan {
+        out_dir: None,
+        ..sps.clone()
+    };
+    let r = verify::schedule::cross_check(&sps, &reference, &mut |_, _| {}).unwrap();
+    let m = &r.metrics;
+    assert!(
+        m.e_u_closure <= 0.05,
+        "E_u vs the 1-D SPS transient = {}",
+        m.e_u_closure
+    );
 }
