@@ -5,7 +5,6 @@
 //! particle that is not skipped), and the share of the larger of the two
 //! halves rayon first cuts them into, against ½.
 use sph::forces::{self, LANES};
-use sph::neighbours::Grid;
 
 fn main() {
     let a: Vec<String> = std::env::args().skip(1).collect();
@@ -27,10 +26,7 @@ fn main() {
     }
     s.evaluate();
     let prm = s.prm;
-    let support = 2.0 * prm.h;
-    let hh = prm.depth - prm.bed;
-    let z_lo = prm.bed - (s.lattice.wall_layers as f64 + 1.0) * prm.dp;
-    let mut grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
+    let mut grid = sph::solver::grid_of(&prm, &s.lattice);
     let p = &s.parts;
     grid.build(&p.x, &p.z);
     assert!(grid.is_identity());

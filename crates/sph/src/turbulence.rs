@@ -82,6 +82,8 @@ pub struct Model {
     pub wall_layer: f64,
     /// u* = sqrt(g S0 H') (m/s), the seed scale of a rest start.
     pub shear_velocity: f64,
+    /// H' = H − z_b (m).
+    pub column_height: f64,
 }
 
 impl Model {
@@ -97,15 +99,11 @@ impl Model {
             depth: prm.depth,
             nu0: prm.nu0,
             eta2: prm.eta2,
-            support: 2.0 * prm.h,
+            support: prm.support,
             wall_layer: prm.dp,
-            shear_velocity: (prm.g * prm.slope * (prm.depth - prm.bed)).sqrt(),
+            shear_velocity: prm.shear_velocity,
+            column_height: prm.column_height,
         })
-    }
-
-    /// H' = H − z_b (m).
-    fn height(&self) -> f64 {
-        self.depth - self.bed
     }
 
     /// Is a particle at z in the wall layer of (E.5)?
@@ -162,7 +160,7 @@ impl Inputs {
         let t = self;
         let n = pt.len();
         let ke = &m.ke;
-        let height = m.height();
+        let height = m.column_height;
         for v in [&mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es] {
             padded(v, n, 0.0);
         }
@@ -434,7 +432,7 @@ mod tests {
         let ke = KEpsilon::standard(0.41);
         let k0 = 2e-3;
         let case = physics::Case::paper();
-        let es = ke.surface_dissipation(k0, case.flow.depth - case.bed.level);
+        let es = ke.surface_dissipation(k0, case.column_height());
         for (scale, moves) in [(1.0, false), (2.0, true)] {
             let (s, m, t) = evaluated(&|_| (k0, scale * es));
             for (z, lk, le) in laplacians(&s, &m, &t) {

@@ -494,8 +494,8 @@ pub fn run(
 pub fn check_blow_up(s: &Solver, limit: f64) -> Result<(), SphError> {
     let p = &s.parts;
     let prm = &s.prm;
-    let hh = prm.depth - prm.bed;
-    let scheme_hint = match prm.pg {
+    let hh = prm.column_height;
+    let scheme_hint = match prm.pressure_gradient {
         physics::PressureGradient::Paper => "",
         _ => {
             ". The difference / hydrostatic-split pressure forms have no restoring \

@@ -113,7 +113,7 @@ fn pair_lanes<S: Lanes>(
 ) -> [S::V; 6] {
     let [dx, dz, r2, f] = g;
     let mf = s.mul(sb.mass, f);
-    let diff = prm.pg == PressureGradient::Difference;
+    let diff = prm.pressure_gradient == PressureGradient::Difference;
     pair_terms(s, prm, diff, sa, sb, dx, dz, r2).map(|t| s.mul(mf, t))
 }
 

@@ -1,45 +1,58 @@
 //! [`Params`]: the case as the force passes read it.
 
-use physics::{Closure, Drag, PressureGradient, WallKind};
+use physics::{Case, Closure, Drag, KernelCorrection, PressureGradient, WallKind};
 
-/// Physical and numerical parameters resolved from the case.
+/// The case as the SPH model reads it: a flat copy of the values the hot
+/// loops use, under the case's names (`sph.pressure_gradient` is
+/// `pressure_gradient`, …). The physical constants keep the symbols of the
+/// equations in docs/sph.md (d_p, h, c0, ρ0, g, ν0, δ), and every derived
+/// value is taken from the case's named derived quantities
+/// (`physics::Case::support`, `column_height`, `shear_velocity`;
+/// docs/architecture.md, "Named derived quantities"), never recomputed here.
 #[derive(Debug, Clone, Copy)]
 pub struct Params {
-    /// d_p (m).
+    /// d_p (m): `sph.particle_spacing`.
     pub dp: f64,
-    /// h (m).
+    /// h (m): [`Case::smoothing_length`].
     pub h: f64,
-    /// c0 (m/s).
+    /// 2h (m): the kernel support, [`Case::support`].
+    pub support: f64,
+    /// c0 (m/s): `sph.sound_speed`.
     pub c0: f64,
-    /// ρ0 (kg/m³).
+    /// ρ0 (kg/m³): `flow.density`.
     pub rho0: f64,
-    /// g (m/s²).
+    /// g (m/s²): `flow.gravity`.
     pub g: f64,
-    /// S0 (-).
+    /// S0 (-): `flow.slope`.
     pub slope: f64,
-    /// H (m): free surface.
+    /// H (m): free surface, `flow.depth`.
     pub depth: f64,
-    /// z_b (m): bed.
+    /// z_b (m): bed, `bed.level`.
     pub bed: f64,
-    /// ν0 (m²/s).
+    /// H − z_b (m): [`Case::column_height`].
+    pub column_height: f64,
+    /// u* = √(g S0 (H − z_b)) (m/s): [`Case::shear_velocity`].
+    pub shear_velocity: f64,
+    /// ν0 (m²/s): `flow.viscosity`.
     pub nu0: f64,
     /// η² = (0.1 h)² (m²).
     pub eta2: f64,
-    /// δ of δ-SPH (-).
+    /// δ of δ-SPH (-): `sph.density_diffusion`.
     pub delta: f64,
-    /// Shifting coefficient A (-).
+    /// Shifting coefficient A (-): `sph.shifting`.
     pub shifting: f64,
-    /// Courant number (-).
+    /// Courant number (-): `sph.cfl`.
     pub cfl: f64,
-    /// L (m).
+    /// L (m): `sph.length`.
     pub length: f64,
-    /// Pressure-gradient scheme.
-    pub pg: PressureGradient,
-    /// β (-): share of the hydrostatic pressure removed (0 unless hydrostatic-split).
-    pub split: f64,
-    /// Bonet–Lok correction of the pressure term (`sph.kernel_correction`).
-    pub kgc: bool,
-    /// Wall treatment.
+    /// Pressure-gradient scheme: `sph.pressure_gradient`.
+    pub pressure_gradient: PressureGradient,
+    /// β (-): `sph.split_fraction`, the share of the hydrostatic pressure
+    /// removed; 0 unless the scheme is hydrostatic-split.
+    pub split_fraction: f64,
+    /// Bonet–Lok correction of the pressure term: `sph.kernel_correction`.
+    pub kernel_correction: KernelCorrection,
+    /// Wall treatment: `sph.wall`.
     pub wall: WallKind,
     /// Turbulence closure.
     pub closure: Closure,
@@ -49,34 +62,44 @@ pub struct Params {
 
 impl Params {
     /// Resolve from a case.
-    pub fn of(case: &physics::Case) -> Params {
+    pub fn of(case: &Case) -> Params {
         let h = case.smoothing_length();
         Params {
             dp: case.sph.particle_spacing,
             h,
+            support: case.support(),
             c0: case.sph.sound_speed,
             rho0: case.flow.density,
             g: case.flow.gravity,
             slope: case.flow.slope,
             depth: case.flow.depth,
             bed: case.bed.level,
+            column_height: case.column_height(),
+            shear_velocity: case.shear_velocity(),
             nu0: case.flow.viscosity,
             eta2: 0.01 * h * h,
             delta: case.sph.density_diffusion,
             shifting: case.sph.shifting,
             cfl: case.sph.cfl,
             length: case.sph.length,
-            pg: case.sph.pressure_gradient,
-            split: if case.sph.pressure_gradient == PressureGradient::HydrostaticSplit {
+            pressure_gradient: case.sph.pressure_gradient,
+            split_fraction: if case.sph.pressure_gradient == PressureGradient::HydrostaticSplit {
                 case.sph.split_fraction
             } else {
                 0.0
             },
-            kgc: case.sph.kernel_correction == physics::KernelCorrection::Pressure,
+            kernel_correction: case.sph.kernel_correction,
             wall: case.sph.wall,
             closure: case.closure(),
             drag: case.drag(),
         }
+    }
+
+    /// Is the pressure term Bonet–Lok corrected (`sph.kernel_correction =
+    /// "pressure"`)?
+    #[inline(always)]
+    pub fn corrects_pressure(&self) -> bool {
+        self.kernel_correction == KernelCorrection::Pressure
     }
 
     /// Equation of state P = c0² (ρ − ρ0) (Pa), paper eq 10.

@@ -47,7 +47,7 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                 let a = lo + i;
                 let fluid = pt.kind[a] == Kind::Fluid;
                 o[i] = match pt.kind[a] {
-                    Kind::Fluid => match (prm.shifting > 0.0, prm.kgc) {
+                    Kind::Fluid => match (prm.shifting > 0.0, prm.corrects_pressure()) {
                         (false, false) => dispatch!(
                             continuity,
                             continuity_entry,
@@ -74,7 +74,7 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                     }
                     Kind::Wall => PassA::default(),
                 };
-                let (lm, c) = if prm.kgc && fluid {
+                let (lm, c) = if prm.corrects_pressure() && fluid {
                     (invert_moment(o[i].moment), surface_factor(o[i].moment))
                 } else {
                     ([1.0, 0.0, 1.0], 1.0)

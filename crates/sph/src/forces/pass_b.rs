@@ -106,7 +106,7 @@ pub struct Window {
 /// windows are added up in stripe order: bit-identical for any thread
 /// count.
 pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
-    let split = prm.pg == PressureGradient::HydrostaticSplit;
+    let split = prm.pressure_gradient == PressureGradient::HydrostaticSplit;
     let n = pt.len();
     // wall particles whose forward half lies below every fluid particle
     // have no pair to give
@@ -133,7 +133,7 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                 v.clear();
                 v.resize(end - lo + LANES, 0.0);
             }
-            if prm.pg == PressureGradient::Difference {
+            if prm.pressure_gradient == PressureGradient::Difference {
                 dispatch!(
                     momentum,
                     momentum_entry,
@@ -173,7 +173,7 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                     continue;
                 }
                 let gz = if split {
-                    prm.g * (prm.split * prm.rho0 / pt.rho[a] - 1.0)
+                    prm.g * (prm.split_fraction * prm.rho0 / pt.rho[a] - 1.0)
                 } else {
                     -prm.g
                 };

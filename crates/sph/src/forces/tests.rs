@@ -2,6 +2,7 @@ use super::pass_b::stripe_len;
 use super::*;
 use crate::kernel::{CubicSpline, WendlandC2};
 use approx::assert_relative_eq;
+use physics::KernelCorrection;
 use rand::{Rng, SeedableRng};
 
 /// The paper case at 4 mm with the fluid particles displaced randomly by
@@ -19,8 +20,7 @@ fn perturbed(jitter: f64, seed: u64) -> (physics::Case, Particles, Grid) {
             pt.rho[i] += rng.gen_range(-1.0..1.0);
         }
     }
-    let h = case.smoothing_length();
-    let mut grid = Grid::new(0.2, -0.03, 0.11, 2.0 * h);
+    let mut grid = Grid::new(0.2, -0.03, 0.11, case.support());
     grid.build(&pt.x, &pt.z);
     let order = grid.sorted.clone();
     pt.permute(&order, &mut Vec::new());
@@ -37,8 +37,11 @@ fn pressure_schemes_blind_to_background() {
     let (case, pt, grid) = perturbed(0.0005, 7);
     let prm0 = Params::of(&case);
     let k = WendlandC2::new(prm0.h);
-    let max_mid = |pg: PressureGradient, uniform: bool| {
-        let prm = Params { pg, ..prm0 };
+    let max_mid = |pressure_gradient: PressureGradient, uniform: bool| {
+        let prm = Params {
+            pressure_gradient,
+            ..prm0
+        };
         let mut f = Fields::default();
         prepare(&pt, &mut f);
         pass_wall(k, &prm, &grid, &pt, &mut f);
@@ -48,7 +51,7 @@ fn pressure_schemes_blind_to_background() {
             } else {
                 prm.rho0 * prm.g * (prm.depth - pt.z[a])
             };
-            let pk = if pg == PressureGradient::HydrostaticSplit {
+            let pk = if pressure_gradient == PressureGradient::HydrostaticSplit {
                 p - prm.rho0 * prm.g * (prm.depth - pt.z[a])
             } else {
                 p
@@ -88,7 +91,7 @@ fn pressure_schemes_blind_to_background() {
 fn kernel_correction_exact_for_linear_field() {
     let (case, pt, grid) = perturbed(0.0008, 11);
     let prm = Params {
-        kgc: true,
+        kernel_correction: KernelCorrection::Pressure,
         ..Params::of(&case)
     };
     let k = WendlandC2::new(prm.h);
@@ -228,9 +231,12 @@ fn evaluate_bits<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles) -> 
 #[test]
 fn passes_agree_across_lanes_threads_and_a_plain_sum() {
     let (case, pt, grid) = perturbed(0.0008, 5);
-    for (kernel, kgc) in [("wendland", true), ("cubic", false)] {
+    for (kernel, kernel_correction) in [
+        ("wendland", KernelCorrection::Pressure),
+        ("cubic", KernelCorrection::Off),
+    ] {
         let prm = Params {
-            kgc,
+            kernel_correction,
             ..Params::of(&case)
         };
         let run = |limit: u8, threads: usize| {

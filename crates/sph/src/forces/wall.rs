@@ -6,7 +6,7 @@ use super::*;
 /// extrapolation (W.1–W.2). [`prepare`] must have run for these positions.
 pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mut Fields) {
     let n = pt.len();
-    let split = prm.pg == PressureGradient::HydrostaticSplit;
+    let split = prm.pressure_gradient == PressureGradient::HydrostaticSplit;
     for v in [
         &mut f.p, &mut f.pk, &mut f.pr, &mut f.u, &mut f.w, &mut f.vol,
     ] {
@@ -83,7 +83,7 @@ pub fn pass_wall<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
             }
             let pv = p[i];
             let pkv = if split {
-                pv - prm.split * prm.rho0 * prm.g * (prm.depth - pt.z[a])
+                pv - prm.split_fraction * prm.rho0 * prm.g * (prm.depth - pt.z[a])
             } else {
                 pv
             };

@@ -175,10 +175,7 @@ impl Solver {
                 (parts.k, parts.eps) = parts.z.iter().map(|&z| m.seed(z, 0.0)).unzip();
             }
         }
-        let support = 2.0 * prm.h;
-        let hh = prm.depth - prm.bed;
-        let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
-        let grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
+        let grid = grid_of(&prm, &lattice);
         Solver {
             turbulence: turbulence::Model::of(&prm),
             turbulence_inputs: Default::default(),
@@ -421,6 +418,19 @@ impl Solver {
             );
         }
     }
+}
+
+/// The neighbour grid of a run: cells of the kernel support 2h, from one
+/// particle row below the wall particles up to H + H' + 2h (room for the
+/// free surface to rise before the blow-up check stops the run).
+pub fn grid_of(prm: &Params, lattice: &Lattice) -> Grid {
+    let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
+    Grid::new(
+        prm.length,
+        z_lo,
+        prm.depth + prm.column_height + prm.support,
+        prm.support,
+    )
 }
 
 /// x.rem_euclid(l) (the same bits), without its call for x already in [0, l).

@@ -29,7 +29,7 @@ impl Solver {
             .collect::<Vec<_>>()
             .into_iter()
             .fold(f64::MIN, f64::max);
-        let band = ztop - 2.0 * prm.h;
+        let band = ztop - prm.support;
         let dmax = 0.1 * prm.dp;
         let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
         par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
