@@ -5,9 +5,12 @@
 //! * [`particles`]: structure-of-arrays storage, one `permute`, the initial lattice;
 //! * [`neighbours`]: cell-linked list (cells 2h, periodic x, counting sort each step);
 //! * [`kernel`]: cubic spline and Wendland C2 behind the [`kernel::Kernel`] trait;
-//! * [`forces`]: wall pass (Adami / DBC), pass A (continuity, δ-SPH, gradients,
-//!   closure stress), pass B (momentum), and the shared [`forces::pair_force`];
-//! * [`solver`]: state and the Monaghan predictor–corrector step, shifting;
+//! * [`forces`]: [`forces::Params`] (the case as the passes read it), the
+//!   wall pass (Adami / DBC), pass A (continuity, δ-SPH, gradients, closure
+//!   stress), pass B (momentum) and the shared [`forces::pair_force`], one
+//!   file each in `forces/` with the block loop and lane macros in `block.rs`;
+//! * [`solver`]: the state and the one-evaluation step, Monaghan's
+//!   predictor–corrector and shifting in files of their own (`solver/`);
 //! * [`timestep`]: CFL / force / viscous limits;
 //! * [`turbulence`]: per-particle k-ε transport (the k-ε closure);
 //! * [`averaging`]: bin averages, time windows, plane-flux accumulators;
