@@ -99,7 +99,7 @@ pub struct Window {
 
 /// Pass B: the momentum equation (B.1) for every fluid particle,
 /// pair-symmetric: each pair of stencil neighbours is visited once, from
-/// its lower index (its forward half, [`Grid::forward_segments`](crate::neighbours::Grid::forward_segments)), and
+/// its lower index (its forward half, [`Grid::forward_segments`]), and
 /// gives both particles their share (f_ba = −(m_a/m_b) f_ab, the
 /// difference form's pressure term with the other sign). The stripes of
 /// [`stripes`] run in parallel, each into its own [`Window`], and the
