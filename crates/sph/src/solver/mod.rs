@@ -46,6 +46,10 @@ use crate::particles::{self, par_chunks, Kind, Lattice, Particles, CHUNK};
 use crate::timestep::{self, DtLimit};
 use crate::turbulence;
 
+mod predictor_corrector;
+mod samples;
+mod shifting;
+
 /// Solver state (everything a checkpoint must hold is in `parts`, `t`,
 /// `step`; the rest is recomputed).
 pub struct Solver {
@@ -171,10 +175,7 @@ impl Solver {
                 (parts.k, parts.eps) = parts.z.iter().map(|&z| m.seed(z, 0.0)).unzip();
             }
         }
-        let support = 2.0 * prm.h;
-        let hh = prm.depth - prm.bed;
-        let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
-        let grid = Grid::new(prm.length, z_lo, prm.depth + hh + support, support);
+        let grid = grid_of(&prm, &lattice);
         Solver {
             turbulence: turbulence::Model::of(&prm),
             turbulence_inputs: Default::default(),
@@ -417,279 +418,19 @@ impl Solver {
             );
         }
     }
+}
 
-    /// One predictor–corrector step. `sample` is called on φ^n after the
-    /// first evaluation (fields valid), before anything moves.
-    fn step_pc(&mut self, sample: &mut dyn FnMut(&Solver)) {
-        self.evaluate();
-        let t1 = Instant::now();
-        sample(self);
-        self.in_pool(|s| {
-            let (dt, limit) = timestep::dt(&s.prm, &s.parts, &s.fields);
-            s.dt = dt;
-            s.limit = limit;
-            match s.kernel {
-                KernelKind::Cubic => s.advance_turbulence(CubicSpline::new(s.prm.h), dt),
-                KernelKind::Wendland => s.advance_turbulence(WendlandC2::new(s.prm.h), dt),
-            }
-            let p = &mut s.parts;
-            for (sv, v) in s.saved.iter_mut().zip([&p.x, &p.z, &p.u, &p.w, &p.rho]) {
-                sv.clear();
-                sv.extend_from_slice(v);
-            }
-            // predictor
-            s.advance(0.5 * dt, false);
-        });
-        self.timings.update += t1.elapsed().as_secs_f64();
-        // re-sort for the corrector's evaluation (φ^n moves along)
-        self.in_pool(|s| {
-            s.sort(5);
-            match s.kernel {
-                KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
-                KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
-            }
-        });
-        let t2 = Instant::now();
-        self.in_pool(|s| {
-            let dt = s.dt;
-            // corrector, then φ^{n+1} = 2 φ^{n+½} − φ^n
-            s.advance(0.5 * dt, true);
-            let n = s.parts.len();
-            let l = s.prm.length;
-            let p = &mut s.parts;
-            let [x0, z0, u0, w0, r0] = &s.saved;
-            let kind = &p.kind;
-            let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
-            par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
-                for i in 0..x.len() {
-                    let a = lo + i;
-                    if kind[a] == Kind::Fluid {
-                        x[i] = wrap(2.0 * x[i] - x0[a], l);
-                        z[i] = 2.0 * z[i] - z0[a];
-                        u[i] = 2.0 * u[i] - u0[a];
-                        w[i] = 2.0 * w[i] - w0[a];
-                    }
-                    rho[i] = 2.0 * rho[i] - r0[a];
-                }
-            });
-            if s.prm.shifting > 0.0 {
-                s.shift(dt);
-            }
-        });
-        self.t += self.dt;
-        self.step += 1;
-        self.timings.update += t2.elapsed().as_secs_f64();
-    }
-
-    /// φ = φ^n + τ R(current fields); `corrector` uses the velocity at
-    /// which the rates were evaluated for the positions.
-    fn advance(&mut self, tau: f64, corrector: bool) {
-        let p = &mut self.parts;
-        let f = &self.fields;
-        let [x0, z0, u0, w0, r0] = &self.saved;
-        let l = self.prm.length;
-        let dbc = self.prm.wall == physics::WallKind::Dbc;
-        let n = p.len();
-        let kind = &p.kind;
-        let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
-        par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
-            for i in 0..x.len() {
-                let a = lo + i;
-                match kind[a] {
-                    Kind::Fluid => {
-                        let (uv, wv) = if corrector {
-                            (u[i], w[i])
-                        } else {
-                            (u0[a], w0[a])
-                        };
-                        // the corrector leaves x unwrapped: 2x − x0 is wrapped after it
-                        let xn = x0[a] + tau * uv;
-                        x[i] = if corrector { xn } else { wrap(xn, l) };
-                        z[i] = z0[a] + tau * wv;
-                        u[i] = u0[a] + tau * f.acc[a][0];
-                        w[i] = w0[a] + tau * f.acc[a][1];
-                        rho[i] = r0[a] + tau * f.a[a].drho;
-                    }
-                    Kind::Wall if dbc => rho[i] = r0[a] + tau * f.a[a].drho,
-                    Kind::Wall => {}
-                }
-            }
-        });
-    }
-
-    /// Fickian shifting δr_a = −A h |u_a| dt ∇C_a (Skillen et al. 2013 /
-    /// DualSPHysics), |δr| ≤ 0.1 d_p, no vertical shift within 2h of the top
-    /// fluid particle (kernel-truncated surface band); u, w, ρ corrected by
-    /// their gradients so that the density follows the shifted volume.
-    fn shift(&mut self, dt: f64) {
-        let p = &mut self.parts;
-        let f = &self.fields;
-        let prm = &self.prm;
-        let n = p.len();
-        let kind = &p.kind;
-        // the top fluid particle (a maximum: the same whatever the order)
-        let ztop = p.z[..n]
-            .par_chunks(CHUNK)
-            .enumerate()
-            .map(|(c, z)| {
-                let mut top = f64::MIN;
-                for (i, &zi) in z.iter().enumerate() {
-                    if kind[c * CHUNK + i] == Kind::Fluid {
-                        top = top.max(zi);
-                    }
-                }
-                top
-            })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .fold(f64::MIN, f64::max);
-        let band = ztop - 2.0 * prm.h;
-        let dmax = 0.1 * prm.dp;
-        let arrays: [&mut [f64]; 5] = [&mut p.x, &mut p.z, &mut p.u, &mut p.w, &mut p.rho];
-        par_chunks(arrays, n, CHUNK).for_each(|(lo, [x, z, u, w, rho])| {
-            for i in 0..x.len() {
-                let a = lo + i;
-                if kind[a] != Kind::Fluid {
-                    continue;
-                }
-                let speed = (u[i] * u[i] + w[i] * w[i]).sqrt();
-                let c = -prm.shifting * prm.h * speed * dt;
-                let fa = &f.a[a];
-                let mut sx = c * fa.grad_c[0];
-                let mut sz = if z[i] > band { 0.0 } else { c * fa.grad_c[1] };
-                let m = (sx * sx + sz * sz).sqrt();
-                if m > dmax {
-                    sx *= dmax / m;
-                    sz *= dmax / m;
-                }
-                let g = fa.grad;
-                x[i] = wrap(x[i] + sx, prm.length);
-                z[i] += sz;
-                u[i] += sx * g[0] + sz * g[1];
-                w[i] += sx * g[2] + sz * g[3];
-                rho[i] += sx * fa.grad_rho[0] + sz * fa.grad_rho[1];
-            }
-        });
-    }
-
-    /// q, kinetic energy, max |u|, density spread of the current state.
-    pub fn diagnostics(&self) -> StateDiag {
-        let p = &self.parts;
-        let mut d = StateDiag::default();
-        for a in 0..p.len() {
-            if p.kind[a] != Kind::Fluid {
-                continue;
-            }
-            let v2 = p.u[a] * p.u[a] + p.w[a] * p.w[a];
-            d.q += p.mass[a] * p.u[a] / p.rho[a];
-            d.kinetic_energy += 0.5 * p.mass[a] * v2;
-            d.u_max = d.u_max.max(v2.sqrt());
-            let dev = (p.rho[a] - self.prm.hydrostatic_density(p.z[a])).abs() / self.prm.rho0;
-            d.density_spread = d.density_spread.max(dev);
-        }
-        let nf = self.n_fluid().max(1) as f64;
-        d.z_mean = (0..p.len())
-            .filter(|&a| p.kind[a] == Kind::Fluid)
-            .map(|a| p.z[a])
-            .sum::<f64>()
-            / nf;
-        d.q /= self.prm.length;
-        d.kinetic_energy /= self.prm.length;
-        d
-    }
-
-    /// Per-particle sample for the averages (fields must be current).
-    pub fn sample_particle(&self, a: usize) -> Sample {
-        let p = &self.parts;
-        let f = &self.fields;
-        let rho = p.rho[a];
-        Sample {
-            u: p.u[a],
-            w: p.w[a],
-            rho,
-            p: f.p[a],
-            tau_model: rho * f.stress[a][1],
-            tau_visc: rho * self.prm.nu0 * f.a[a].grad[1],
-            drag: self.prm.drag.acceleration(p.z[a], p.u[a]),
-            k: p.k.get(a).copied().unwrap_or(f64::NAN),
-            eps: p.eps.get(a).copied().unwrap_or(f64::NAN),
-            nut: match self.prm.closure {
-                physics::Closure::KEpsilon(ke) => ke.eddy_viscosity(p.k[a], p.eps[a]),
-                c => c.eddy_viscosity_of(p.z[a], f.a[a].grad),
-            },
-        }
-    }
-
-    /// Add the current state to the bin and window averages.
-    pub fn accumulate(&self, bins: &mut BinAccumulator, windows: &mut WindowAccumulator) {
-        let p = &self.parts;
-        let by_id = p.by_id();
-        for &a in &by_id {
-            if p.kind[a] != Kind::Fluid {
-                continue;
-            }
-            let s = self.sample_particle(a);
-            bins.add(p.z[a], &s);
-            windows.add(self.t, bins.bin(p.z[a]), bins.len(), s.u);
-        }
-        bins.time_samples += 1;
-    }
-
-    /// Add the plane-flux stress of the current state (fields must be
-    /// current): for every pair with a above and b below plane z_k,
-    /// τ_k += −m_a f_ab,x / L by kind.
-    pub fn accumulate_planes(&self, planes: &mut PlaneAccumulator) {
-        match self.kernel {
-            KernelKind::Cubic => self.planes_k(CubicSpline::new(self.prm.h), planes),
-            KernelKind::Wendland => self.planes_k(WendlandC2::new(self.prm.h), planes),
-        }
-    }
-
-    fn planes_k<K: Kernel>(&self, k: K, planes: &mut PlaneAccumulator) {
-        let p = &self.parts;
-        let f = &self.fields;
-        let nz = planes.z.len();
-        let z0 = planes.z[0];
-        let dz = if nz > 1 {
-            planes.z[1] - planes.z[0]
-        } else {
-            1.0
-        };
-        let il = 1.0 / self.prm.length;
-        let turbulent = !matches!(self.prm.closure, physics::Closure::Laminar);
-        for &a in &p.by_id() {
-            if p.kind[a] != Kind::Fluid {
-                continue;
-            }
-            let za = p.z[a];
-            let ma = p.mass[a];
-            forces::for_each_pair(k, &self.grid, f, a, |b, dxb, dzb, r2, fk| {
-                let zb = p.z[b];
-                if zb >= za {
-                    return;
-                }
-                // planes with zb < z_k <= za
-                let k_lo = (((zb - z0) / dz).floor() + 1.0).max(0.0) as usize;
-                let k_hi = ((za - z0) / dz).floor();
-                if k_hi < 0.0 {
-                    return;
-                }
-                let k_hi = (k_hi as usize).min(nz - 1);
-                if k_lo > k_hi {
-                    return;
-                }
-                let pf = forces::pair_force(&self.prm, f, a, b, dxb, dzb, r2, fk);
-                let c = -ma * il;
-                let t = if turbulent { pf.turbulent[0] } else { 0.0 };
-                for s in &mut planes.sums[k_lo..=k_hi] {
-                    s[0] += c * pf.pressure[0];
-                    s[1] += c * pf.laminar[0];
-                    s[2] += c * t;
-                }
-            });
-        }
-        planes.samples += 1;
-    }
+/// The neighbour grid of a run: cells of the kernel support 2h, from one
+/// particle row below the wall particles up to H + H' + 2h (room for the
+/// free surface to rise before the blow-up check stops the run).
+pub fn grid_of(prm: &Params, lattice: &Lattice) -> Grid {
+    let z_lo = prm.bed - (lattice.wall_layers as f64 + 1.0) * prm.dp;
+    Grid::new(
+        prm.length,
+        z_lo,
+        prm.depth + prm.column_height + prm.support,
+        prm.support,
+    )
 }
 
 /// x.rem_euclid(l) (the same bits), without its call for x already in [0, l).
