@@ -321,7 +321,7 @@ fn sph_input() -> impl Strategy<Value = SphInput> {
             0usize..2,
             0usize..2,
             0usize..3,
-            0usize..3,
+            0usize..4,
         ),
         (
             1.0f64..3.0,
@@ -393,7 +393,7 @@ fn sph_case(inp: &SphInput) -> Result<Case, String> {
         ),
         format!(
             "turbulence.model={}",
-            ["mixing-length", "sps", "laminar"][inp.model]
+            ["mixing-length", "sps", "laminar", "k-epsilon"][inp.model]
         ),
         format!("sph.smoothing_ratio={}", inp.smoothing),
         format!("sph.density_diffusion={}", inp.delta),
@@ -443,8 +443,19 @@ fn check_sph_output(case: &Case, out: &sph::RunOutput, dir: &std::path::Path) {
             p.drag[k],
             p.u_rms[k],
             p.w_rms[k],
+            p.nut[k],
         ];
         assert!(all_finite(&row), "non-finite profile bin {k}: {row:?}");
+        if case.turbulence.model == physics::TurbulenceModel::KEpsilon {
+            // the transported k and ε (docs/sph.md §9) stay finite and positive
+            assert!(
+                p.k[k] > 0.0 && p.epsilon[k] > 0.0,
+                "bin {k}: k {} ε {}",
+                p.k[k],
+                p.epsilon[k]
+            );
+            assert!(p.k[k].is_finite() && p.epsilon[k].is_finite());
+        }
     }
     let f = &out.plane_flux;
     if p.samples.iter().any(|&n| n > 0) {
