@@ -25,8 +25,8 @@ Examples:
 
 Writes into --out (default out/sph-<case>): profile.csv (time-averaged bins:
 z, z_mean, u, w, rho, p, tau_model, tau_visc, tau_reynolds, tau_total, drag,
-u_rms, w_rms, samples, k, epsilon, nut — k and epsilon nan unless the closure
-is k-epsilon; SI units in the header), planeflux.csv (x-momentum flux
+u_rms, w_rms, samples, nut, and k, epsilon with k-epsilon; SI units in the
+header), planeflux.csv (x-momentum flux
 through horizontal planes by pair-force kind), history.csv (q, kinetic
 energy, max|u|, density spread, dt), windows.csv (<u> per bin per time
 window), summary.json, checkpoint.bin and vtk/particles_*.vtp with

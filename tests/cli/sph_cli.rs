@@ -43,8 +43,7 @@ fn short_run_writes_outputs_and_resumes() {
     assert!(prof.starts_with(
         "z_in_m,z_mean_in_m,u_in_m_per_s,w_in_m_per_s,rho_in_kg_per_m3,p_in_pa,\
          tau_model_in_pa,tau_visc_in_pa,tau_reynolds_in_pa,tau_total_in_pa,drag_in_m_per_s2,\
-         u_rms_in_m_per_s,w_rms_in_m_per_s,samples,k_in_m2_per_s2,epsilon_in_m2_per_s3,\
-         nut_in_m2_per_s\n"
+         u_rms_in_m_per_s,w_rms_in_m_per_s,samples,nut_in_m2_per_s\n"
     ));
     let vtk = std::fs::read_to_string(out.join("vtk/particles_00001.vtp")).unwrap();
     assert!(

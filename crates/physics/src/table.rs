@@ -71,6 +71,12 @@ pub fn e9<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(&sci(*v, 9))
 }
 
+/// serde `serialize_with` of an optional column (with `skip_serializing_if
+/// = "Option::is_none"`, so only `Some` reaches it): [`e9`] of the value.
+pub fn e9_some<S: Serializer>(v: &Option<f64>, s: S) -> Result<S::Ok, S::Error> {
+    e9(&v.unwrap_or(f64::NAN), s)
+}
+
 /// serde `serialize_with`: scientific notation, 6 decimals; `nan` when not finite.
 pub fn e6<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(&sci(*v, 6))

@@ -248,21 +248,37 @@ struct BinCsvRow {
     w_rms: f64,
     /// particle samples (-)
     samples: u64,
-    /// ⟨k⟩ (m²/s²), nan without k-ε
-    #[serde(rename = "k_in_m2_per_s2", serialize_with = "physics::table::e9")]
-    k: f64,
-    /// ⟨ε⟩ (m²/s³), nan without k-ε
-    #[serde(rename = "epsilon_in_m2_per_s3", serialize_with = "physics::table::e9")]
-    epsilon: f64,
     /// ⟨ν_t⟩ (m²/s)
     #[serde(rename = "nut_in_m2_per_s", serialize_with = "physics::table::e9")]
     nut: f64,
+    /// ⟨k⟩ (m²/s²), a column only under k-ε
+    #[serde(
+        rename = "k_in_m2_per_s2",
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "physics::table::e9_some"
+    )]
+    k: Option<f64>,
+    /// ⟨ε⟩ (m²/s³), a column only under k-ε
+    #[serde(
+        rename = "epsilon_in_m2_per_s3",
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "physics::table::e9_some"
+    )]
+    epsilon: Option<f64>,
 }
 
 impl BinProfile {
     /// CSV with a header row naming each column and its unit
-    /// ([`physics::table`]: `z_in_m,z_mean_in_m,u_in_m_per_s,…,samples`).
+    /// ([`physics::table`]: `z_in_m,z_mean_in_m,u_in_m_per_s,…,samples,
+    /// nut_in_m2_per_s`), and the k and ε columns where the closure
+    /// transports them (k-ε: a bin with samples has a finite ⟨k⟩; the
+    /// other closures average NaN, and a table without samples has no
+    /// k-ε columns either).
     pub fn to_csv(&self) -> String {
+        let transported = (0..self.z.len())
+            .any(|k| self.samples[k] > 0 && self.k.get(k).is_some_and(|x| x.is_finite()));
+        let field =
+            |v: &[f64], k: usize| transported.then(|| v.get(k).copied().unwrap_or(f64::NAN));
         let rows: Vec<BinCsvRow> = (0..self.z.len())
             .map(|k| BinCsvRow {
                 z: self.z[k],
@@ -279,9 +295,9 @@ impl BinProfile {
                 u_rms: self.u_rms[k],
                 w_rms: self.w_rms[k],
                 samples: self.samples[k],
-                k: self.k.get(k).copied().unwrap_or(f64::NAN),
-                epsilon: self.epsilon.get(k).copied().unwrap_or(f64::NAN),
                 nut: self.nut.get(k).copied().unwrap_or(f64::NAN),
+                k: field(&self.k, k),
+                epsilon: field(&self.epsilon, k),
             })
             .collect();
         physics::table::to_csv(&rows)
