@@ -129,13 +129,18 @@ impl Model {
             .length(z)
             .max(ke.kappa * 0.5 * self.wall_layer);
         let rest = (REST_SEED * self.shear_velocity).powi(2) / ke.c_mu.sqrt();
-        let k = (l * l * dudz * dudz / ke.c_mu.sqrt())
-            .max(rest)
-            .max(K_FLOOR);
+        let k = (l * l * dudz * dudz / ke.c_mu.sqrt()).max(rest);
+        self.start_values(z, k, ke.c_mu.powf(0.75) * k.powf(1.5) / l)
+    }
+
+    /// (k, ε) of a start as the particles hold them: at least the floors,
+    /// and ε of the wall function (E.5) in the wall layer.
+    pub fn start_values(&self, z: f64, k: f64, eps: f64) -> (f64, f64) {
+        let k = k.max(K_FLOOR);
         let eps = if self.in_wall_layer(z) {
             self.wall_epsilon(z, k)
         } else {
-            (ke.c_mu.powf(0.75) * k.powf(1.5) / l).max(EPS_FLOOR)
+            eps.max(EPS_FLOOR)
         };
         (k, eps)
     }

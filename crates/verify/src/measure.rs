@@ -297,30 +297,20 @@ pub fn measure(
     // against itself; run at least to the end of the SPH run.
     let e_u_closure = if case.turbulence == reference.turbulence {
         e_u_transient
-    } else if case.turbulence.model == physics::TurbulenceModel::KEpsilon {
-        // k-ε starts from s × its own steady state (`schedule::start_tables`)
-        let own = column::spinup(
-            case,
-            column::Start::Scaled(reference.start_scale),
-            column::SpinupOptions {
-                tolerance: 0.01,
-                t_min: t_end,
-                ..Default::default()
-            },
-        )?;
-        vs_transient(&own, "E_u (own closure, transient)")?
     } else {
-        let steady = &reference.steady.profile;
         let s = reference.start_scale;
-        let own = column::spinup_from(
-            case,
-            &|z| s * steady.velocity_at(z),
-            column::SpinupOptions {
-                tolerance: 0.01,
-                t_min: t_end,
-                ..Default::default()
-            },
-        )?;
+        let opts = column::SpinupOptions {
+            tolerance: 0.01,
+            t_min: t_end,
+            ..Default::default()
+        };
+        let own = if case.turbulence.model == physics::TurbulenceModel::KEpsilon {
+            // k-ε starts from s × its own steady state (`schedule::start_tables`)
+            column::spinup(case, column::Start::Scaled(s), opts)?
+        } else {
+            let steady = &reference.steady.profile;
+            column::spinup_from(case, &|z| s * steady.velocity_at(z), opts)?
+        };
         vs_transient(&own, "E_u (own closure, transient)")?
     };
     let lin = |z: f64| case.linear_shear_stress(z);

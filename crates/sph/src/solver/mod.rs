@@ -138,18 +138,12 @@ impl Solver {
             let (k, eps) = parts
                 .z
                 .iter()
-                .map(|&z| {
-                    let (k, e) = match turb0 {
-                        Some(t) => t(z),
-                        None => m.seed(z, (u0(z + dz) - u0(z - dz)) / (2.0 * dz)),
-                    };
-                    let k = k.max(turbulence::K_FLOOR);
-                    let e = if m.in_wall_layer(z) {
-                        m.wall_epsilon(z, k)
-                    } else {
-                        e.max(turbulence::EPS_FLOOR)
-                    };
-                    (k, e)
+                .map(|&z| match turb0 {
+                    Some(t) => {
+                        let (k, e) = t(z);
+                        m.start_values(z, k, e)
+                    }
+                    None => m.seed(z, (u0(z + dz) - u0(z - dz)) / (2.0 * dz)),
                 })
                 .unzip();
             parts.k = k;
