@@ -608,40 +608,6 @@ fn plain_progress_lines_when_stderr_is_not_a_terminal() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// Without it, `roughbed verify --quick --set turbulence.model=k-epsilon`
-/// fails two gates that are the mixing length's regression values, so a
-/// user cannot verify the k-epsilon closure out of the box. The bundled
-/// `kazemi2017-keps` case has gates of its own; the run here is the
-/// default-scheme k-epsilon run alone (the paper-scheme and SPS runs of
-/// `verify --quick` would triple the time of this test), and its report
-/// names the closure.
-#[test]
-fn the_bundled_k_epsilon_case_passes_its_own_gates() {
-    let d = tmp("relu-keps");
-    let o = run(&[
-        "verify",
-        "-q",
-        "--quick",
-        "kazemi2017-keps",
-        "--no-paper",
-        "--no-sps",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let report = read(&d.join("report.md"));
-    assert!(report.contains("k-ε (default scheme)"), "{report}");
-    // the gate names the closure too, not only the run
-    assert!(report.contains("E_u (k-ε, default scheme)"), "{report}");
-    for other in [
-        "mixing length (default scheme)",
-        "mixing length, default scheme",
-    ] {
-        assert!(!report.contains(other), "{report}");
-    }
-    let _ = std::fs::remove_dir_all(&d);
-}
-
 /// Without it, `verify`, `run-plan` and `sweep --sph` ignore Ctrl-C (even
 /// twice), only SIGTERM stops them and nothing is saved: an hour of a study
 /// is lost to one keystroke. Now SIGINT and SIGTERM stop the runs with

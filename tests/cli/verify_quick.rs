@@ -21,6 +21,8 @@
 //!   the same averaged profile as from below (0.85×, the default start);
 //! * a deliberately wrong SPH configuration (bed drag switched off in SPH
 //!   but not in the 1-D reference) fails verification with the E_u reason.
+//! * the bundled k-ε case (`verify --quick kazemi2017-keps`) passes its own
+//!   gates, and its SPH k-ε follows the column's k-ε in u, k and ν_t.
 //!
 //! Averaging starts no earlier than the time the 1-D spin-up needs to relax
 //! from the start to within 1 % (agreement is earned, not inherited).
@@ -314,4 +316,94 @@ fn verification_fails_when_sph_drag_is_switched_off() {
         "expected an E_u failure, got {reasons:?}"
     );
     assert!(r.metrics.q_ratio > 1.0 + case.verify.e_u);
+}
+
+/// The bundled k-ε case (`cases/kazemi2017-keps.toml`) through the binary:
+/// `verify --quick kazemi2017-keps` passes the case's own gates (exit 0),
+/// its report and gates name the closure, and the SPH k-ε follows the
+/// column's k-ε, the same closure solved by two independent
+/// discretisations (docs/validation.md §8a). One run serves all checks.
+///
+/// Tolerances: E_u ≤ 0.05 against the column's k-ε (steady and the
+/// transient from the same start) is the verification target of the
+/// closure (measured 0.037, dominated by the top particle row of the drag
+/// zone, the kernel-width limit of §1); q within 2 % (measured +0.8 %); the
+/// plane-flux total within the case's E_τ gate; and the transported fields
+/// themselves between the drag-zone top and the surface band (H − 2h): k
+/// within 10 % (measured −5 … +2 %) and ν_t within 15 % (measured
+/// −10 … −4 %) of the column's.
+#[test]
+fn the_k_epsilon_case_follows_the_column_k_epsilon_and_passes_its_gates() {
+    let dir = std::env::temp_dir().join(format!("roughbed-verify-keps-{}", std::process::id()));
+    let o = roughbed()
+        .args([
+            "verify",
+            "-q",
+            "--quick",
+            "kazemi2017-keps",
+            "--no-paper",
+            "--no-sps",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("k-ε (default scheme)"), "{report}");
+    // the gate names the closure too, not only the run
+    assert!(report.contains("E_u (k-ε, default scheme)"), "{report}");
+    for other in [
+        "mixing length (default scheme)",
+        "mixing length, default scheme",
+    ] {
+        assert!(!report.contains(other), "{report}");
+    }
+
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let keps = closure_label(TurbulenceModel::KEpsilon);
+    let r = run(&summary, &format!("{keps} (default scheme)"));
+    let e_u = metric(r, "e_u");
+    assert!(e_u <= 0.05, "E_u vs the column's k-ε = {e_u}");
+    let e_u_closure = metric(r, "e_u_closure");
+    assert!(e_u_closure <= 0.05, "E_u vs its transient = {e_u_closure}");
+    let q_ratio = metric(r, "q_ratio");
+    assert!((q_ratio - 1.0).abs() < 0.02, "q / q_1d = {q_ratio}");
+    let case =
+        schedule::quick_case(&Case::bundled("kazemi2017-keps", &[]).unwrap().unwrap()).unwrap();
+    let e_tau = metric(r, "e_tau_total");
+    assert!(e_tau <= case.verify.e_tau, "E_τ = {e_tau}");
+    assert_eq!(r["metrics"]["steady"], Value::Bool(true), "not steady");
+
+    let steady = column::solve_steady(&case).unwrap();
+    let t = steady.turbulence.as_ref().expect("k-ε fields");
+    let at = |v: &[f64], z: f64| {
+        let i = t.z.partition_point(|&x| x < z).clamp(1, t.z.len() - 1);
+        let s = (z - t.z[i - 1]) / (t.z[i] - t.z[i - 1]);
+        v[i - 1] + s * (v[i] - v[i - 1])
+    };
+    let [z_mean, k, nut] = read_columns(
+        &dir.join("sph-default").join("profile.csv"),
+        ["z_mean_in_m", "k_in_m2_per_s2", "nut_in_m2_per_s"],
+    );
+    let band = case.surface_band();
+    let mut checked = 0;
+    for i in 0..z_mean.len() {
+        let z = z_mean[i];
+        if !(z > case.drag_top() && z < band) {
+            continue;
+        }
+        let (k, nut) = (k[i] / at(&t.k, z), nut[i] / at(&t.nut, z));
+        assert!((k - 1.0).abs() < 0.10, "z = {z}: k / k_1d = {k}");
+        assert!((nut - 1.0).abs() < 0.15, "z = {z}: ν_t / ν_t,1d = {nut}");
+        checked += 1;
+    }
+    assert!(checked >= 6, "{checked} bins in the band");
+    std::fs::remove_dir_all(&dir).ok();
 }
