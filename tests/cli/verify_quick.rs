@@ -296,14 +296,15 @@ fn verification_fails_when_sph_drag_is_switched_off() {
     let case = schedule::quick_case(&Case::paper()).unwrap();
     let reference = Reference::new(&case, 1.0, 0.0).unwrap();
     // SPH without bed drag, 1-D with it: the SPH flow accelerates away from
-    // the reference. A short run is enough to see it.
+    // the reference. A short run is enough to see it: averaged over
+    // 0.5–1 s, E_u is about three times the gate (0.12, q 9 % high).
     let wrong = case.with_overrides(&["bed.drag_coefficient=0"]).unwrap();
     let p = RunPlan {
         label: "no drag".into(),
         case: wrong,
         start_scale: 1.0,
-        average_from: 2.0,
-        t_end: 4.0,
+        average_from: 0.5,
+        t_end: 1.0,
         threads: None,
         out_dir: None,
     };
