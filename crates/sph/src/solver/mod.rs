@@ -55,8 +55,9 @@ mod shifting;
 pub struct Solver {
     /// Resolved parameters.
     pub prm: Params,
-    /// Kernel choice.
-    pub kernel: KernelKind,
+    /// The steps that depend on the kernel, for the case's kernel
+    /// ([`KernelOps`], chosen once in [`Solver::from_parts`]).
+    ops: &'static dyn KernelOps,
     /// Time integrator.
     pub integrator: Integrator,
     /// Initial lattice geometry.
@@ -84,6 +85,53 @@ pub struct Solver {
     saved: [Vec<f64>; 5],
     order: Vec<u32>,
     permute: particles::PermuteScratch,
+}
+
+/// The solver's steps that depend on the kernel, compiled once per kernel
+/// type: [`kernel_ops`] turns the case's kernel name into one of them when
+/// the solver is made, the one place the name is matched; every pass below
+/// is generic over [`Kernel`], so each kernel gets its own inlined block
+/// loops (docs/architecture.md).
+trait KernelOps: Sync {
+    /// Passes W, A and B ([`Solver::evaluate_k`]).
+    fn evaluate(&self, s: &mut Solver);
+    /// Passes W and A ([`Solver::rates_k`]).
+    fn rates(&self, s: &mut Solver);
+    /// The second half of the one-evaluation step ([`Solver::symplectic_update`]).
+    fn symplectic_update(&self, s: &mut Solver);
+    /// The k-ε transport over dt ([`Solver::advance_turbulence`]).
+    fn advance_turbulence(&self, s: &mut Solver, dt: f64);
+    /// The plane-flux stress of the current state ([`Solver::planes_k`]).
+    fn planes(&self, s: &Solver, planes: &mut PlaneAccumulator);
+}
+
+/// [`KernelOps`] of kernel type K (of smoothing length `prm.h`).
+struct Ops<K>(std::marker::PhantomData<K>);
+
+impl<K: Kernel> KernelOps for Ops<K> {
+    fn evaluate(&self, s: &mut Solver) {
+        s.evaluate_k(K::new(s.prm.h))
+    }
+    fn rates(&self, s: &mut Solver) {
+        s.rates_k(K::new(s.prm.h))
+    }
+    fn symplectic_update(&self, s: &mut Solver) {
+        s.symplectic_update(K::new(s.prm.h))
+    }
+    fn advance_turbulence(&self, s: &mut Solver, dt: f64) {
+        s.advance_turbulence(K::new(s.prm.h), dt)
+    }
+    fn planes(&self, s: &Solver, planes: &mut PlaneAccumulator) {
+        s.planes_k(K::new(s.prm.h), planes)
+    }
+}
+
+/// The kernel steps of a case's kernel.
+fn kernel_ops(kind: KernelKind) -> &'static dyn KernelOps {
+    match kind {
+        KernelKind::Cubic => &Ops::<CubicSpline>(std::marker::PhantomData),
+        KernelKind::Wendland => &Ops::<WendlandC2>(std::marker::PhantomData),
+    }
 }
 
 /// Wall time spent per stage (s), accumulated over steps.
@@ -174,7 +222,7 @@ impl Solver {
             turbulence: turbulence::Model::of(&prm),
             turbulence_inputs: Default::default(),
             prm,
-            kernel: case.sph.kernel,
+            ops: kernel_ops(case.sph.kernel),
             integrator: case.sph.integrator,
             lattice,
             parts,
@@ -252,10 +300,7 @@ impl Solver {
     pub fn evaluate(&mut self) {
         self.in_pool(|s| {
             s.sort(0);
-            match s.kernel {
-                KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
-                KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
-            }
+            s.ops.evaluate(s);
         });
     }
 
@@ -295,16 +340,10 @@ impl Solver {
     fn step_symplectic(&mut self, sample: &mut dyn FnMut(&Solver)) {
         self.in_pool(|s| {
             s.sort(0);
-            match s.kernel {
-                KernelKind::Cubic => s.rates_k(CubicSpline::new(s.prm.h)),
-                KernelKind::Wendland => s.rates_k(WendlandC2::new(s.prm.h)),
-            }
+            s.ops.rates(s);
         });
         sample(self);
-        self.in_pool(|s| match s.kernel {
-            KernelKind::Cubic => s.symplectic_update(CubicSpline::new(s.prm.h)),
-            KernelKind::Wendland => s.symplectic_update(WendlandC2::new(s.prm.h)),
-        });
+        self.in_pool(|s| s.ops.symplectic_update(s));
     }
 
     /// Run `f` on the solver's pool (or the global one).

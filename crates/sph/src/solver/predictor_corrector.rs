@@ -13,10 +13,7 @@ impl Solver {
             let (dt, limit) = timestep::dt(&s.prm, &s.parts, &s.fields);
             s.dt = dt;
             s.limit = limit;
-            match s.kernel {
-                KernelKind::Cubic => s.advance_turbulence(CubicSpline::new(s.prm.h), dt),
-                KernelKind::Wendland => s.advance_turbulence(WendlandC2::new(s.prm.h), dt),
-            }
+            s.ops.advance_turbulence(s, dt);
             let p = &mut s.parts;
             for (sv, v) in s.saved.iter_mut().zip([&p.x, &p.z, &p.u, &p.w, &p.rho]) {
                 sv.clear();
@@ -29,10 +26,7 @@ impl Solver {
         // re-sort for the corrector's evaluation (φ^n moves along)
         self.in_pool(|s| {
             s.sort(5);
-            match s.kernel {
-                KernelKind::Cubic => s.evaluate_k(CubicSpline::new(s.prm.h)),
-                KernelKind::Wendland => s.evaluate_k(WendlandC2::new(s.prm.h)),
-            }
+            s.ops.evaluate(s);
         });
         let t2 = Instant::now();
         self.in_pool(|s| {

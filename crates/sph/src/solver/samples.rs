@@ -71,10 +71,7 @@ impl Solver {
     /// current): for every pair with a above and b below plane z_k,
     /// τ_k += −m_a f_ab,x / L by kind.
     pub fn accumulate_planes(&self, planes: &mut PlaneAccumulator) {
-        match self.kernel {
-            KernelKind::Cubic => self.planes_k(CubicSpline::new(self.prm.h), planes),
-            KernelKind::Wendland => self.planes_k(WendlandC2::new(self.prm.h), planes),
-        }
+        self.ops.planes(self, planes)
     }
 
     pub(super) fn planes_k<K: Kernel>(&self, k: K, planes: &mut PlaneAccumulator) {
