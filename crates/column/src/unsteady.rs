@@ -93,11 +93,6 @@ pub struct Spinup {
 pub const SNAPSHOT_BUDGET: usize = 1 << 23;
 
 impl Spinup {
-    /// Times (s) at which a profile is stored.
-    pub fn snapshot_times(&self) -> Vec<f64> {
-        self.snapshots.iter().map(|s| s.0).collect()
-    }
-
     /// The profile at time t (s), linear in time between stored snapshots
     /// (clamped to the run).
     pub fn profile_at(&self, t: f64) -> Profile {

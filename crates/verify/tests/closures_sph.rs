@@ -14,7 +14,7 @@
 //! (measured 0.012 at 4 mm and 0.0037 at 2 mm).
 
 use physics::Case;
-use verify::studies::verify::{plan, verify, VerifyOptions};
+use verify::studies::verify::{plan, VerifyOptions};
 
 #[test]
 fn sph_sps_follows_the_column_sps_at_cs_0_5_at_4_mm() {

@@ -302,11 +302,6 @@ impl BinProfile {
             .collect();
         physics::table::to_csv(&rows)
     }
-
-    /// Linear interpolation of ⟨u⟩ at z (clamped to the end bins).
-    pub fn u_at(&self, z: f64) -> f64 {
-        interp(&self.z, &self.u, z)
-    }
 }
 
 /// Piecewise-linear interpolation in a sorted table (clamped).
