@@ -9,8 +9,8 @@ use std::time::Instant;
 use anyhow::Context;
 use column::{Calibration, Gauging, Key, RatingPoint};
 use physics::Case;
+use plot::{ProfilePlot, Series};
 use serde::Serialize;
-use verify::plots::{profile_svg, ProfilePlot, ProfileSeries};
 
 use super::column::input_or_numerical;
 use super::rating::{bed_lines, point_error};
@@ -437,24 +437,24 @@ fn write_plot(
         "free-surface level H above the datum (m)",
     );
     plot.series.push(
-        ProfileSeries::line(
+        Series::line(
             format!("1-D column, {} = {:.4}", cal.key, cal.value),
-            curve.iter().map(|p| p.depth).collect(),
             curve.iter().map(|p| p.q).collect(),
+            curve.iter().map(|p| p.depth).collect(),
         )
         .with_color(1),
     );
     plot.series.push(
-        ProfileSeries::markers(
+        Series::markers(
             "gauged",
-            cal.points.iter().map(|p| p.depth).collect(),
             cal.points.iter().map(|p| p.q_measured).collect(),
+            cal.points.iter().map(|p| p.depth).collect(),
         )
         .with_color(2),
     );
     plot.ref_lines = bed_lines(case);
     plot.include_zero = true;
-    let svg = profile_svg(&plot).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let svg = plot.svg().map_err(|e| anyhow::anyhow!("{e}"))?;
     write_file(path, svg.as_bytes())
 }
 

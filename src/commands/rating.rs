@@ -8,8 +8,8 @@ use std::time::Instant;
 use anyhow::Context;
 use column::{ColumnError, PointError, RatingPoint, Spacing};
 use physics::Case;
+use plot::{ProfilePlot, RefLine, Series};
 use serde::Serialize;
-use verify::plots::{profile_svg, ProfilePlot, ProfileSeries, RefLine};
 
 use super::{out_dir, write_file, CaseArgs, InputError, Verbosity};
 
@@ -260,13 +260,13 @@ fn write_plot(
     let z: Vec<f64> = points.iter().map(|p| p.depth).collect();
     let q: Vec<f64> = points.iter().map(|p| p.q).collect();
     plot.series
-        .push(ProfileSeries::line("1-D column", z.clone(), q.clone()).with_color(1));
+        .push(Series::line("1-D column", q.clone(), z.clone()).with_color(1));
     if markers || points.len() <= 30 {
         plot.series
-            .push(ProfileSeries::markers("solved points", z, q).with_color(2));
+            .push(Series::markers("solved points", q, z).with_color(2));
     }
     plot.ref_lines = bed_lines(case);
     plot.include_zero = true;
-    let svg = profile_svg(&plot).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let svg = plot.svg().map_err(|e| anyhow::anyhow!("{e}"))?;
     write_file(path, svg.as_bytes()).with_context(|| "rating plot".to_string())
 }

@@ -3,9 +3,8 @@
 
 use std::path::PathBuf;
 
-use verify::chart::{save_svg, PlotError};
+use plot::Series;
 use verify::figures::*;
-use verify::plots::*;
 use verify::report::{Check, Report};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -29,21 +28,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|z| *z < h)
         .collect();
     let usph: Vec<f64> = zs.iter().map(|&z| 0.96 * u1(z)).collect();
-    let ref_u = ProfileSeries::sample("1-D column", zb, h, 300, &u1);
+    let ref_u = Series::sample_profile("1-D column", zb, h, 300, &u1);
     let vel = ProfileFigure {
         subtitle: "kazemi2017, d_p = 2 mm".into(),
         reference: vec![ref_u],
         sph: vec![
-            ProfileSeries::markers("SPH mixing length", zs.clone(), usph.clone()),
-            ProfileSeries::markers(
+            Series::markers("SPH mixing length", usph.clone(), zs.clone()),
+            Series::markers(
                 "SPH SPS",
-                zs.clone(),
                 zs.iter().map(|&z| 1.3 * u1(z)).collect(),
+                zs.clone(),
             ),
         ],
     };
     let mut files = Vec::new();
-    let mut put = |name: &str, svg: String| -> Result<(), PlotError> {
+    let mut put = |name: &str, svg: String| -> Result<(), verify::HarnessError> {
         save_svg(&dir.join(name), &svg)?;
         files.push(name.to_string());
         Ok(())
@@ -53,14 +52,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let tl = |z: f64| case.linear_shear_stress(z);
     let stress = StressFigure {
         subtitle: "kazemi2017".into(),
-        linear_law: Some(ProfileSeries::sample(
+        linear_law: Some(Series::sample_profile(
             "linear law ρgS0(H − z)",
             lv.drag_top,
             h,
             50,
             &tl,
         )),
-        reference: vec![ProfileSeries::sample("1-D turbulent", zb, h, 200, &|z| {
+        reference: vec![Series::sample_profile("1-D turbulent", zb, h, 200, &|z| {
             if z < lv.drag_top {
                 tl(z) * (z - zb) / 0.012
             } else {
@@ -68,54 +67,54 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
         })],
         sph: vec![
-            ProfileSeries::markers(
+            Series::markers(
                 "SPH modelled τ_xz",
-                zs.clone(),
                 zs.iter().map(|&z| 0.8 * tl(z)).collect(),
+                zs.clone(),
             ),
-            ProfileSeries::markers(
+            Series::markers(
                 "SPH viscous",
-                zs.clone(),
                 zs.iter().map(|&z| 0.02 * tl(z)).collect(),
+                zs.clone(),
             ),
-            ProfileSeries::markers(
+            Series::markers(
                 "SPH resolved −ρ⟨u′w′⟩",
-                zs.clone(),
                 zs.iter().map(|&z| 0.1 * tl(z)).collect(),
-            ),
-            ProfileSeries::markers(
-                "SPH total",
                 zs.clone(),
+            ),
+            Series::markers(
+                "SPH total",
                 zs.iter().map(|&z| 0.95 * tl(z)).collect(),
+                zs.clone(),
             ),
         ],
     };
     put("c_stress.svg", stress_svg(&stress, &lv)?)?;
     let dragf = ProfileFigure {
         subtitle: String::new(),
-        reference: vec![ProfileSeries::sample("1-D drag", zb, h, 400, &|z| {
+        reference: vec![Series::sample_profile("1-D drag", zb, h, 400, &|z| {
             drag.acceleration(z, u1(z))
         })],
-        sph: vec![ProfileSeries::markers(
+        sph: vec![Series::markers(
             "SPH drag",
-            zs.clone(),
             zs.iter()
                 .zip(&usph)
                 .map(|(&z, &u)| drag.acceleration(z, u))
                 .collect(),
+            zs.clone(),
         )],
     };
     put("d_drag.svg", drag_svg(&dragf, &lv)?)?;
     let lm = ProfileFigure {
         subtitle: String::new(),
         reference: vec![
-            ProfileSeries::sample("Nezu–Rodi l_m", zb, h, 300, &|z| closure.length(z)),
-            ProfileSeries::line("SPS C_s Δ", vec![zb, h], vec![3e-4, 3e-4]),
+            Series::sample_profile("Nezu–Rodi l_m", zb, h, 300, &|z| closure.length(z)),
+            Series::line("SPS C_s Δ", vec![3e-4, 3e-4], vec![zb, h]),
         ],
-        sph: vec![ProfileSeries::markers(
+        sph: vec![Series::markers(
             "SPH inferred",
-            zs.clone(),
             zs.iter().map(|&z| 1.05 * closure.length(z)).collect(),
+            zs.clone(),
         )],
     };
     put("e_mixing_length.svg", mixing_length_svg(&lm, &lv)?)?;
@@ -123,14 +122,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dis = DischargeFigure {
         subtitle: "quick".into(),
         runs: vec![
-            TimeSeries::new(
+            Series::line(
                 "SPH mixing length",
                 t.clone(),
                 t.iter()
                     .map(|t| 0.0158 * (1.0 - 0.3 * (-t / 2.0).exp()))
                     .collect(),
             ),
-            TimeSeries::new(
+            Series::line(
                 "SPH SPS",
                 t.clone(),
                 t.iter()
@@ -143,11 +142,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     put("f_discharge.svg", discharge_svg(&dis)?)?;
     let comp = |name: &str, f: f64| {
-        ProfileSeries::markers(name, zs.clone(), zs.iter().map(|&z| f * tl(z)).collect())
+        Series::markers(name, zs.iter().map(|&z| f * tl(z)).collect(), zs.clone())
     };
     let pf = PlaneFluxFigure {
         subtitle: "d_p = 4 mm".into(),
-        linear_law: Some(ProfileSeries::sample("linear law", zb, h, 50, &tl)),
+        linear_law: Some(Series::sample_profile("linear law", zb, h, 50, &tl)),
         reference_total: None,
         components: vec![
             comp("pressure pairs (numerical)", 0.3),
@@ -162,16 +161,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let conv = ConvergencePlot {
         title: "Convergence under refinement".into(),
         series: vec![
-            ConvergenceSeries {
-                label: "E_u".into(),
-                dp: dp.clone(),
-                err: vec![0.08, 0.03, 0.012],
-            },
-            ConvergenceSeries {
-                label: "E_τ total".into(),
-                dp: dp.clone(),
-                err: vec![0.04, 0.02, 0.011],
-            },
+            Series::line("E_u", dp.clone(), vec![0.08, 0.03, 0.012]),
+            Series::line("E_τ total", dp.clone(), vec![0.04, 0.02, 0.011]),
         ],
         reference_slopes: vec![1.0, 2.0],
     };

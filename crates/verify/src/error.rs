@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use crate::chart::PlotError;
 use crate::metrics::MetricError;
+use plot::PlotError;
 
 /// Harness failure (not a tolerance miss: those are [`crate::report::Check`]s).
 #[derive(Debug, thiserror::Error)]

@@ -12,22 +12,19 @@
 //!   [`studies::sweep`]: each a function from a plan to a report value;
 //! * [`report`] — the Markdown report ([`report::Report`]) with tolerance
 //!   checks ([`report::Check`]) and their one-line failure reasons;
-//! * [`figures`] — the report figures: which curves go into which figure;
-//!   [`plots`] — the plot kinds (profile, time series, convergence) they
-//!   and the CLI use; [`chart`] — the small SVG chart layer (`plotters`)
-//!   under them: axes, log ticks, legend panel, number format, SVG writing;
+//! * [`figures`] — the verification figures: which curves go into which
+//!   figure, drawn with the `plot` crate (the plot kinds, the chart layer
+//!   and the number format, shared with the CLI);
 //! * [`metrics`] — the metric formulas on plain slices: E_u, E_τ
 //!   ([`metrics::e_u`], [`metrics::e_tau`]), relative L2 norms, shares,
 //!   observed order under refinement;
 //! * [`error`] — why a study failed (a tolerance miss is not an error).
 
-pub mod chart;
 pub mod error;
 pub mod figures;
 pub mod measure;
 pub mod metrics;
 pub mod plan;
-pub mod plots;
 pub mod report;
 pub mod schedule;
 pub mod studies;

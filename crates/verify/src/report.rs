@@ -17,7 +17,7 @@
 use std::fmt;
 use std::path::Path;
 
-use crate::chart::fmt_num;
+use plot::num::fmt_num;
 
 /// The closure's name in reports and run labels ("mixing length", "k-ε").
 pub fn closure_label(m: physics::TurbulenceModel) -> &'static str {

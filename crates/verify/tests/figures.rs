@@ -2,9 +2,8 @@
 //! entries they should have, markers and lines where expected, and "no
 //! data" instead of a panic for NaN or empty inputs (docs/usage.md §3).
 
-use verify::chart::save_svg;
+use plot::{ProfilePlot, Series, Style, ZAxis};
 use verify::figures::*;
-use verify::plots::*;
 
 /// Parse the SVG and return all text content.
 fn texts(svg: &str) -> String {
@@ -48,10 +47,10 @@ fn velocity_fig() -> ProfileFigure {
     let u = z.iter().map(|&z| 0.95 * log_u(z)).collect();
     ProfileFigure {
         subtitle: "test case".into(),
-        reference: vec![ProfileSeries::line("1-D column", zr, ur)],
+        reference: vec![Series::line("1-D column", ur, zr)],
         sph: vec![
-            ProfileSeries::markers("SPH mixing length", z.clone(), u),
-            ProfileSeries::markers("SPH SPS", z, vec![0.3; 28]),
+            Series::markers("SPH mixing length", u, z.clone()),
+            Series::markers("SPH SPS", vec![0.3; 28], z),
         ],
     }
 }
@@ -62,13 +61,13 @@ fn deviation_figure_has_bins_bands_and_levels() {
     let fig = ProfileFigure {
         subtitle: "test case".into(),
         reference: vec![
-            ProfileSeries::line("target +5 %", vec![0.0, l.surface], vec![5.0, 5.0]),
-            ProfileSeries::line("target −5 %", vec![0.0, l.surface], vec![-5.0, -5.0]),
+            Series::line("target +5 %", vec![5.0, 5.0], vec![0.0, l.surface]),
+            Series::line("target −5 %", vec![-5.0, -5.0], vec![0.0, l.surface]),
         ],
-        sph: vec![ProfileSeries::markers(
+        sph: vec![Series::markers(
             "SPH default scheme",
-            vec![0.01, 0.03, 0.048],
             vec![1.0, -2.0, -9.8],
+            vec![0.01, 0.03, 0.048],
         )],
     };
     let svg = deviation_svg(&fig, &l).unwrap();
@@ -132,7 +131,7 @@ fn velocity_figures_are_valid_svg_with_labels() {
 #[test]
 fn stress_and_plane_flux_figures() {
     let l = levels();
-    let lin = ProfileSeries::sample("linear law ρgS0(H − z)", l.bed, l.surface, 50, &|z| {
+    let lin = Series::sample_profile("linear law ρgS0(H − z)", l.bed, l.surface, 50, &|z| {
         39.24 * (0.05 - z)
     });
     let z = zs();
@@ -140,10 +139,10 @@ fn stress_and_plane_flux_figures() {
     let fig = StressFigure {
         subtitle: String::new(),
         linear_law: Some(lin.clone()),
-        reference: vec![ProfileSeries::line("1-D τ_turb", z.clone(), turb.clone())],
+        reference: vec![Series::line("1-D τ_turb", turb.clone(), z.clone())],
         sph: vec![
-            ProfileSeries::markers("SPH τ_model", z.clone(), turb.clone()),
-            ProfileSeries::markers("SPH −ρ⟨u′w′⟩ <resolved>", z.clone(), vec![0.1; z.len()]),
+            Series::markers("SPH τ_model", turb.clone(), z.clone()),
+            Series::markers("SPH −ρ⟨u′w′⟩ <resolved>", vec![0.1; z.len()], z.clone()),
         ],
     };
     let svg = stress_svg(&fig, &l).unwrap();
@@ -159,10 +158,10 @@ fn stress_and_plane_flux_figures() {
     );
 
     let comp = |name: &str, f: f64| {
-        ProfileSeries::markers(
+        Series::markers(
             name,
-            z.clone(),
             z.iter().map(|z| f * 39.24 * (0.05 - z)).collect(),
+            z.clone(),
         )
     };
     let fig = PlaneFluxFigure {
@@ -196,16 +195,16 @@ fn drag_and_mixing_length_figures() {
     let case = physics::Case::paper();
     let l = Levels::from_case(&case);
     let drag = case.drag();
-    let d1 = ProfileSeries::sample("1-D drag", l.bed, l.surface, 100, &|z| {
+    let d1 = Series::sample_profile("1-D drag", l.bed, l.surface, 100, &|z| {
         drag.acceleration(z, 0.1)
     });
     let fig = ProfileFigure {
         subtitle: String::new(),
         reference: vec![d1],
-        sph: vec![ProfileSeries::markers(
+        sph: vec![Series::markers(
             "SPH drag",
-            zs(),
             zs().iter().map(|&z| drag.acceleration(z, 0.09)).collect(),
+            zs(),
         )],
     };
     let svg = drag_svg(&fig, &l).unwrap();
@@ -219,10 +218,10 @@ fn drag_and_mixing_length_figures() {
     let fig = ProfileFigure {
         subtitle: String::new(),
         reference: vec![
-            ProfileSeries::sample("Nezu–Rodi l_m", l.bed, l.surface, 100, &|z| {
+            Series::sample_profile("Nezu–Rodi l_m", l.bed, l.surface, 100, &|z| {
                 closure.length(z)
             }),
-            ProfileSeries::line("SPS C_sΔ", vec![l.bed, l.surface], vec![3e-4, 3e-4]),
+            Series::line("SPS C_sΔ", vec![3e-4, 3e-4], vec![l.bed, l.surface]),
         ],
         sph: vec![],
     };
@@ -241,8 +240,8 @@ fn discharge_and_time_series() {
     let fig = DischargeFigure {
         subtitle: "quick".into(),
         runs: vec![
-            TimeSeries::new("SPH mixing length", t.clone(), q1),
-            TimeSeries::new("SPH SPS", t, q2),
+            Series::line("SPH mixing length", t.clone(), q1),
+            Series::line("SPH SPS", t, q2),
         ],
         reference_q: Some(0.0105),
         average_from: Some(5.0),
@@ -267,21 +266,9 @@ fn convergence_plot_reports_order() {
     let plot = ConvergencePlot {
         title: "Convergence".into(),
         series: vec![
-            ConvergenceSeries {
-                label: "E_u".into(),
-                dp: dp.clone(),
-                err: dp.iter().map(|d| 5.0 * d * d).collect(),
-            },
-            ConvergenceSeries {
-                label: "E_τ".into(),
-                dp: dp.clone(),
-                err: dp.iter().map(|d| 20.0 * d).collect(),
-            },
-            ConvergenceSeries {
-                label: "broken".into(),
-                dp: vec![0.004],
-                err: vec![f64::NAN],
-            },
+            Series::line("E_u", dp.clone(), dp.iter().map(|d| 5.0 * d * d).collect()),
+            Series::line("E_τ", dp.clone(), dp.iter().map(|d| 20.0 * d).collect()),
+            Series::line("broken", vec![0.004], vec![f64::NAN]),
         ],
         reference_slopes: vec![1.0, 2.0],
     };
@@ -304,15 +291,15 @@ fn nan_and_empty_inputs_do_not_panic() {
     let l = levels();
     let nan = ProfileFigure {
         subtitle: String::new(),
-        reference: vec![ProfileSeries::line(
+        reference: vec![Series::line(
             "1-D nan",
-            vec![f64::NAN, 0.01],
             vec![0.1, f64::NAN],
+            vec![f64::NAN, 0.01],
         )],
-        sph: vec![ProfileSeries::markers(
+        sph: vec![Series::markers(
             "SPH inf",
-            vec![0.0, 0.01, 0.02],
             vec![f64::INFINITY, f64::NEG_INFINITY, f64::NAN],
+            vec![0.0, 0.01, 0.02],
         )],
     };
     let empty = ProfileFigure::default();
@@ -344,7 +331,7 @@ fn nan_and_empty_inputs_do_not_panic() {
     );
     let fig = DischargeFigure {
         subtitle: String::new(),
-        runs: vec![TimeSeries::new(
+        runs: vec![Series::line(
             "run",
             vec![0.0, f64::NAN, 2.0],
             vec![f64::NAN, 1.0, 2.0],
@@ -361,13 +348,10 @@ fn nan_and_empty_inputs_do_not_panic() {
     assert_has(&convergence_svg(&conv).unwrap(), &["no data"]);
     // mismatched lengths are truncated, a single point still plots
     let mut p = ProfilePlot::new("one point", "x", "z (m)");
-    p.series.push(ProfileSeries::markers(
-        "single",
-        vec![0.01, 0.02, 0.03],
-        vec![1.0],
-    ));
+    p.series
+        .push(Series::markers("single", vec![1.0], vec![0.01, 0.02, 0.03]));
     p.z_axis = ZAxis::Log { offset: 0.0 };
-    let svg = profile_svg(&p).unwrap();
+    let svg = p.svg().unwrap();
     assert_has(&svg, &["single"]);
     assert!(!texts(&svg).contains("no data"));
 }
@@ -376,10 +360,9 @@ fn nan_and_empty_inputs_do_not_panic() {
 fn line_breaks_at_nan() {
     let count = |values: Vec<f64>| {
         let mut p = ProfilePlot::new("gap", "x", "z");
-        p.series.push(
-            ProfileSeries::line("gappy", vec![0.0, 1.0, 2.0, 3.0, 4.0], values).with_color(1),
-        );
-        let svg = profile_svg(&p).unwrap();
+        p.series
+            .push(Series::line("gappy", values, vec![0.0, 1.0, 2.0, 3.0, 4.0]).with_color(1));
+        let svg = p.svg().unwrap();
         texts(&svg);
         // polylines in the series colour: line segments + 1 legend sample
         svg.lines()
@@ -413,10 +396,9 @@ fn closure_velocity_ratio_figure() {
     let fig = ProfileFigure {
         subtitle: "test case".into(),
         reference: vec![
-            ProfileSeries::line("mixing length (U = 0.34 m/s)", z.clone(), ramp(1.25)),
-            ProfileSeries::line("mixing length variant", z.clone(), ramp(1.2))
-                .with_style(verify::chart::SeriesStyle::Dashed),
-            ProfileSeries::line("k-ε (U = 0.26 m/s)", z.clone(), ramp(1.3)),
+            Series::line("mixing length (U = 0.34 m/s)", ramp(1.25), z.clone()),
+            Series::line("mixing length variant", ramp(1.2), z.clone()).with_style(Style::Dashed),
+            Series::line("k-ε (U = 0.26 m/s)", ramp(1.3), z.clone()),
         ],
         sph: Vec::new(),
     };
@@ -440,6 +422,6 @@ fn closure_velocity_ratio_figure() {
     assert!(!svg.contains("<circle"));
     // the dashed variant differs from an all-solid drawing
     let mut solid = fig.clone();
-    solid.reference[1].style = verify::chart::SeriesStyle::Line;
+    solid.reference[1].style = Style::Line;
     assert_ne!(svg, velocity_ratio_svg(&solid, &l).unwrap());
 }

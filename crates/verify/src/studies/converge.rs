@@ -7,13 +7,14 @@
 use std::path::Path;
 
 use physics::Case;
+use plot::Series;
 use serde::Serialize;
 
 use crate::error::{write, HarnessError};
+use crate::figures::{convergence_svg, save_svg, ConvergencePlot};
 use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
 use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
-use crate::plots::{self, ConvergencePlot, ConvergenceSeries};
 use crate::report::{markdown_table, Check, Report};
 use crate::schedule::{timing, Progress, Scheme};
 use crate::targets::{converge_checks, CostRow};
@@ -266,23 +267,15 @@ pub fn collect(
                 });
             }
         }
-        series.push(ConvergenceSeries {
-            label: format!("E_u {}", label),
-            dp: dp.clone(),
-            err: eu,
-        });
-        series.push(ConvergenceSeries {
-            label: format!("E_τ {}", label),
-            dp,
-            err: et,
-        });
+        series.push(Series::line(format!("E_u {}", label), dp.clone(), eu));
+        series.push(Series::line(format!("E_τ {}", label), dp, et));
     }
-    let svg = plots::convergence_svg(&ConvergencePlot {
+    let svg = convergence_svg(&ConvergencePlot {
         title: format!("{}: SPH error vs particle spacing", case.name),
         series,
         reference_slopes: vec![1.0, 2.0],
     })?;
-    crate::chart::save_svg(&out_dir.join("convergence.svg"), &svg)?;
+    save_svg(&out_dir.join("convergence.svg"), &svg)?;
     report.image("E_u and E_τ vs d_p", "convergence.svg");
     let md = out_dir.join("report.md");
     report.write(&md).map_err(|source| HarnessError::Io {

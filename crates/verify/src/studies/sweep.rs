@@ -8,15 +8,15 @@ use std::path::Path;
 use std::time::Instant;
 
 use physics::Case;
+use plot::num::fmt_num;
+use plot::{Series, Style};
 use serde::Serialize;
 
-use crate::chart::{fmt_num, save_svg, SeriesStyle};
 use crate::error::{metric, write, HarnessError};
-use crate::figures::{velocity_ratio_svg, Levels, ProfileFigure};
+use crate::figures::{save_svg, velocity_ratio_svg, Levels, ProfileFigure};
 use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
 use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
-use crate::plots::ProfileSeries;
 use crate::report::{markdown_table, Report};
 use crate::schedule::{timing, Progress};
 
@@ -384,13 +384,13 @@ pub fn profiles_figure(case: &Case, rows: &[SweepRow]) -> ProfileFigure {
             .iter()
             .enumerate()
             .map(|(i, r)| {
-                let s = ProfileSeries::line(
+                let s = Series::line(
                     format!("{} (U = {} m/s)", r.closure, fmt_num(r.u_mean)),
-                    r.profile.z.clone(),
                     r.profile.u.iter().map(|u| u / r.u_mean).collect(),
+                    r.profile.z.clone(),
                 );
                 if i > 0 && r.model == physics::TurbulenceModel::MixingLength {
-                    s.with_style(SeriesStyle::Dashed)
+                    s.with_style(Style::Dashed)
                 } else {
                     s
                 }
