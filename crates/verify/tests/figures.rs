@@ -1,8 +1,9 @@
-//! The figures render: valid SVG with the labels, levels and legend
-//! entries they should have, markers and lines where expected, and "no
-//! data" instead of a panic for NaN or empty inputs (docs/usage.md §3).
+//! The verification figures render: valid SVG with the labels, levels and
+//! legend entries they should have, markers and lines where expected, and
+//! "no data" instead of a panic for NaN or empty inputs (docs/usage.md §3).
+//! The plot kinds under them are tested in `crates/plot/tests/plots.rs`.
 
-use plot::{ProfilePlot, Series, Style, ZAxis};
+use plot::{Series, Style};
 use verify::figures::*;
 
 /// Parse the SVG and return all text content.
@@ -346,31 +347,6 @@ fn nan_and_empty_inputs_do_not_panic() {
         reference_slopes: vec![2.0],
     };
     assert_has(&convergence_svg(&conv).unwrap(), &["no data"]);
-    // mismatched lengths are truncated, a single point still plots
-    let mut p = ProfilePlot::new("one point", "x", "z (m)");
-    p.series
-        .push(Series::markers("single", vec![1.0], vec![0.01, 0.02, 0.03]));
-    p.z_axis = ZAxis::Log { offset: 0.0 };
-    let svg = p.svg().unwrap();
-    assert_has(&svg, &["single"]);
-    assert!(!texts(&svg).contains("no data"));
-}
-
-#[test]
-fn line_breaks_at_nan() {
-    let count = |values: Vec<f64>| {
-        let mut p = ProfilePlot::new("gap", "x", "z");
-        p.series
-            .push(Series::line("gappy", values, vec![0.0, 1.0, 2.0, 3.0, 4.0]).with_color(1));
-        let svg = p.svg().unwrap();
-        texts(&svg);
-        // polylines in the series colour: line segments + 1 legend sample
-        svg.lines()
-            .filter(|l| l.starts_with("<polyline") && l.contains("stroke=\"#0072B2\""))
-            .count()
-    };
-    assert_eq!(count(vec![0.0, 1.0, 2.0, 3.0, 4.0]), 2);
-    assert_eq!(count(vec![0.0, 1.0, f64::NAN, 3.0, 4.0]), 3);
 }
 
 #[test]
