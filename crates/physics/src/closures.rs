@@ -237,6 +237,12 @@ pub fn shear_production(nut: f64, g: [f64; 4]) -> f64 {
     t[0] * sxx + 2.0 * t[1] * sxz + t[2] * szz
 }
 
+/// Smallest wall distance of the k-ε wall-cell centre in wall units of the
+/// bed shear velocity, z_P u*/ν0 (-): the bottom of the log layer (the
+/// column's wall cell, docs/column.md §7; the SPH `sph.keps_wall =
+/// "wall-cell"`, docs/sph.md §9).
+pub const WALL_CELL_YPLUS: f64 = 30.0;
+
 /// The standard k-ε model with the open-channel boundary conditions and the
 /// drag-zone sources of docs/physics.md §2.1. All quantities per unit
 /// density; k (m²/s²), ε (m²/s³).

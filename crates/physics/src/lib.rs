@@ -22,8 +22,8 @@ pub mod numeric;
 pub mod table;
 
 pub use case::{
-    bundled_case, nearest_bundled_case, Case, CaseError, Init, Integrator, KernelCorrection,
-    KernelKind, Origin, PressureGradient, TurbulenceModel, WallKind, BUNDLED_CASES,
-    GRAIN_DERIVED_KEYS, PAPER_CASE_TOML,
+    bundled_case, nearest_bundled_case, Case, CaseError, DragSpreading, Init, Integrator, KepsWall,
+    KernelCorrection, KernelKind, Origin, PressureGradient, TurbulenceModel, WallKind,
+    BUNDLED_CASES, GRAIN_DERIVED_KEYS, PAPER_CASE_TOML,
 };
 pub use closures::{Closure, Drag, KEpsilon};

@@ -15,6 +15,10 @@
 //! bed z = z_b, images at 2 z_b − z_b for k only (no k flux through the bed, K3)
 //! wall layer z_a − z_b < d_p (the first particle row), y = z_a − z_b:
 //!     P_a = τ_w²/(κ u_k y),  τ_w from the wall function (K2),  ε_a = u_k³/(κ y)  (E.5)
+//! or, with `sph.keps_wall = "wall-cell"`, the column's wall cell: y_P = 30 ν0/u*,
+//!     wall layer z_a − z_b < 2 y_P ((E.5) there), and above it images b' at
+//!     z = 2 z_w − z_b about z_w = z_b + y_P (of the particles above z_w, a too):
+//!     ε_b' = 2 ε_P(k_b) − ε_b, ε_P(k) = u_k³/(κ y_P)  (ε = ε_P at z_w, K3)      (E.6)
 //! ```
 //!
 //! (E.3) is the Morris et al. (1997) form the Lo–Shao viscous term (B.3)
@@ -39,7 +43,8 @@
 //! Every particle's rates come from its own neighbours in the gather order,
 //! so results are bit-identical for any thread count.
 
-use physics::{Closure, Drag, KEpsilon};
+use physics::closures::WALL_CELL_YPLUS;
+use physics::{Closure, Drag, KEpsilon, KepsWall};
 use rayon::prelude::*;
 
 use crate::forces::{
@@ -78,8 +83,13 @@ pub struct Model {
     pub eta2: f64,
     /// 2h (m).
     pub support: f64,
-    /// Height above the bed below which (E.5) applies (m): d_p.
+    /// Height above the bed below which (E.5) applies (m): d_p, or 2 y_P
+    /// with the wall cell.
     pub wall_layer: f64,
+    /// Where the wall function sits (`sph.keps_wall`).
+    pub keps_wall: KepsWall,
+    /// y_P = 30 ν0/u* (m): the centre of the column's wall cell above the bed (E.6).
+    pub wall_height: f64,
     /// u* = sqrt(g S0 H') (m/s), the seed scale of a rest start.
     pub shear_velocity: f64,
     /// H' = H − z_b (m).
@@ -92,6 +102,7 @@ impl Model {
         let Closure::KEpsilon(ke) = prm.closure else {
             return None;
         };
+        let wall_height = WALL_CELL_YPLUS * prm.nu0 / prm.shear_velocity;
         Some(Model {
             ke,
             drag: prm.drag,
@@ -100,7 +111,12 @@ impl Model {
             nu0: prm.nu0,
             eta2: prm.eta2,
             support: prm.support,
-            wall_layer: prm.dp,
+            wall_layer: match prm.keps_wall {
+                KepsWall::FirstRow => prm.dp,
+                KepsWall::WallCell => 2.0 * wall_height,
+            },
+            keps_wall: prm.keps_wall,
+            wall_height,
             shear_velocity: prm.shear_velocity,
             column_height: prm.column_height,
         })
@@ -110,6 +126,21 @@ impl Model {
     #[inline]
     pub fn in_wall_layer(&self, z: f64) -> bool {
         z - self.bed < self.wall_layer
+    }
+
+    /// z_w = z_b + y_P (m), the plane of the ε images of (E.6).
+    #[inline]
+    pub fn wall_plane(&self) -> f64 {
+        self.bed + self.wall_height
+    }
+
+    /// Does a particle at z take the ε images of the wall cell (E.6): at or
+    /// above z_w and within 2h of it, with `sph.keps_wall = "wall-cell"`?
+    #[inline]
+    pub fn sees_wall_cell(&self, z: f64) -> bool {
+        self.keps_wall == KepsWall::WallCell
+            && z >= self.wall_plane()
+            && z - self.wall_plane() < self.support
     }
 
     /// ε of a wall-layer particle at z with turbulent energy k (E.5).
@@ -147,8 +178,9 @@ impl Model {
 }
 
 /// Per-particle inputs of the sums (padded by [`LANES`] like [`Fields`]):
-/// k, ε, D_k = ν0 + ν_t/σ_k, D_ε = ν0 + ν_t/σ_ε, and ε_s(k) of the surface
-/// images (E.4); zero for walls, which take no part.
+/// k, ε, D_k = ν0 + ν_t/σ_k, D_ε = ν0 + ν_t/σ_ε, ε_s(k) of the surface
+/// images (E.4) and ε_P(k) of the wall-cell images (E.6); zero for walls,
+/// which take no part.
 #[derive(Debug, Clone, Default)]
 pub struct Inputs {
     k: Vec<f64>,
@@ -156,6 +188,7 @@ pub struct Inputs {
     dk: Vec<f64>,
     de: Vec<f64>,
     es: Vec<f64>,
+    ew: Vec<f64>,
     next: Vec<[f64; 2]>,
 }
 
@@ -166,16 +199,20 @@ impl Inputs {
         let n = pt.len();
         let ke = &m.ke;
         let height = m.column_height;
-        for v in [&mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es] {
+        for v in [
+            &mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es, &mut t.ew,
+        ] {
             padded(v, n, 0.0);
         }
         {
             par_chunks(
-                [&mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es],
+                [
+                    &mut t.k, &mut t.eps, &mut t.dk, &mut t.de, &mut t.es, &mut t.ew,
+                ],
                 n,
                 CHUNK,
             )
-            .for_each(|(lo, [k, e, dk, de, es])| {
+            .for_each(|(lo, [k, e, dk, de, es, ew])| {
                 for i in 0..k.len() {
                     let a = lo + i;
                     if pt.kind[a] == Kind::Fluid {
@@ -189,8 +226,16 @@ impl Inputs {
                         } else {
                             0.0
                         };
+                        // ε_P only where wall-cell images are taken (E.6)
+                        ew[i] = if m.keps_wall == KepsWall::WallCell
+                            && pt.z[a] - m.wall_plane() < 2.0 * m.support
+                        {
+                            ke.wall_dissipation(pt.k[a], m.wall_height)
+                        } else {
+                            0.0
+                        };
                     } else {
-                        (k[i], e[i], dk[i], de[i], es[i]) = (0.0, 0.0, 0.0, 0.0, 0.0);
+                        (k[i], e[i], dk[i], de[i], es[i], ew[i]) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
                     }
                 }
             });
@@ -222,8 +267,12 @@ pub fn advance<K: Kernel>(
                 *o = if pt.kind[a] == Kind::Fluid {
                     let za = pt.z[a];
                     let (top, bottom) = (m.depth - za < m.support, za - m.bed < m.support);
-                    let (lk, le) =
-                        dispatch!(sums, sums_entry, (kern, m, grid, f, t, a, top, bottom));
+                    let wall = m.sees_wall_cell(za);
+                    let (lk, le) = dispatch!(
+                        sums,
+                        sums_entry,
+                        (kern, m, grid, f, t, a, top, bottom, wall)
+                    );
                     updated(m, pt, f, t, a, dt, lk, le)
                 } else {
                     [pt.k[a], pt.eps[a]]
@@ -244,7 +293,7 @@ const PASS_CHUNK: usize = 64;
 
 /// L[D_k; k] and L[D_ε; ε] of fluid particle a (E.3) with the images of
 /// (E.4) when a is within 2h of the surface (`top`) and of the bed (k only,
-/// `bottom`).
+/// `bottom`), and the ε images of the wall cell (E.6, `wall`).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn sums<S: Lanes, K: Kernel>(
@@ -257,6 +306,7 @@ fn sums<S: Lanes, K: Kernel>(
     a: usize,
     top: bool,
     bottom: bool,
+    wall: bool,
 ) -> (f64, f64) {
     let (ka, ea) = (s.splat(t.k[a]), s.splat(t.eps[a]));
     let (dka, dea) = (s.splat(t.dk[a]), s.splat(t.de[a]));
@@ -267,6 +317,7 @@ fn sums<S: Lanes, K: Kernel>(
     let za = f.z[a];
     // z_a + z_b − 2 z_plane = the vertical distance of b's image
     let (top_off, bed_off) = (s.splat(za - 2.0 * m.depth), s.splat(za - 2.0 * m.bed));
+    let (zw, wall_off) = (s.splat(m.wall_plane()), s.splat(za - 2.0 * m.wall_plane()));
     let mut acc = [zero; 2];
     blocks!(s, grid, &f.x, &f.z, a, |r| kern.f_lanes(s, r), |j, b| {
         let (kb, eb) = (s.load(lanes(&t.k, j)), s.load(lanes(&t.eps, j)));
@@ -289,6 +340,13 @@ fn sums<S: Lanes, K: Kernel>(
             let wi = image(s, kern, b, v, s.add(zb, bed_off), s2, eta2);
             acc[0] = s.add(acc[0], s.mul(dkab, wi));
         }
+        if wall {
+            // images of the particles at or above z_w only
+            let wi = image(s, kern, b, v, s.add(zb, wall_off), s2, eta2);
+            let wi = s.select(s.lt(zb, zw), zero, wi);
+            let ei = s.sub(s.mul(two, s.load(lanes(&t.ew, j))), eb);
+            acc[1] = s.add(acc[1], s.mul(s.mul(ce, s.sub(ea, ei)), wi));
+        }
     });
     let (lk, mut le) = (total(s, acc[0]), total(s, acc[1]));
     if top {
@@ -298,6 +356,15 @@ fn sums<S: Lanes, K: Kernel>(
         if r2 < m.support * m.support && r2 > 0.0 {
             let w = f.vol[a] * r2 * kern.f(r2.sqrt()) / (r2 + m.eta2);
             le += 2.0 * t.de[a] * (t.eps[a] - (2.0 * t.es[a] - t.eps[a])) * w;
+        }
+    }
+    if wall {
+        // a's own image about z_w
+        let dzi = 2.0 * (za - m.wall_plane());
+        let r2 = dzi * dzi;
+        if r2 < m.support * m.support && r2 > 0.0 {
+            let w = f.vol[a] * r2 * kern.f(r2.sqrt()) / (r2 + m.eta2);
+            le += 2.0 * t.de[a] * (t.eps[a] - (2.0 * t.ew[a] - t.eps[a])) * w;
         }
     }
     (lk, le)
@@ -324,7 +391,7 @@ fn image<S: Lanes, K: Kernel>(
     s.select(inside, wi, zero)
 }
 
-entries!(sums_entry, sums, (kern: K, m: &Model, grid: &Grid, f: &Fields, t: &Inputs, a: usize, top: bool, bottom: bool) -> (f64, f64));
+entries!(sums_entry, sums, (kern: K, m: &Model, grid: &Grid, f: &Fields, t: &Inputs, a: usize, top: bool, bottom: bool, wall: bool) -> (f64, f64));
 
 /// (k, ε) of fluid particle a after dt (module docs), from its sums.
 #[inline]
@@ -395,7 +462,19 @@ mod tests {
             .map(|a| {
                 let z = s.parts.z[a];
                 let (top, bottom) = (m.depth - z < m.support, z - m.bed < m.support);
-                let (lk, le) = sums(Portable, kern, m, s.grid(), &s.fields, t, a, top, bottom);
+                let wall = m.sees_wall_cell(z);
+                let (lk, le) = sums(
+                    Portable,
+                    kern,
+                    m,
+                    s.grid(),
+                    &s.fields,
+                    t,
+                    a,
+                    top,
+                    bottom,
+                    wall,
+                );
                 (z, lk, le)
             })
             .collect()

@@ -64,9 +64,7 @@ pub use crate::solution::KepsFields;
 use crate::solution::Steady;
 use crate::sparse::SparseSolver;
 
-/// Smallest wall distance of the wall-cell centre in wall units of the bed
-/// shear velocity, z_P u*/ν0 (-): the bottom of the log layer.
-pub const WALL_CELL_YPLUS: f64 = 30.0;
+pub use physics::closures::WALL_CELL_YPLUS;
 
 /// Largest wall-cell height as a fraction of the column H' (-): the wall
 /// cell must stay inside the log layer (z < 0.2 H').

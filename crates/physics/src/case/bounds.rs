@@ -123,6 +123,8 @@ impl Case {
             shifting: r.num("sph.shifting", Closed(0.0), Closed(10.0), "-")?,
             split_fraction: r.num("sph.split_fraction", Closed(0.0), Closed(1.0), "-")?,
             kernel_correction: r.choice("sph.kernel_correction")?,
+            drag_spreading: r.choice("sph.drag_spreading")?,
+            keps_wall: r.choice("sph.keps_wall")?,
             cfl: r.num("sph.cfl", Open(0.0), Closed(1.0), "-")?,
             integrator: r.choice("sph.integrator")?,
             init: r.choice("sph.init")?,

@@ -121,6 +121,34 @@ choice! {
 }
 
 choice! {
+    /// Where the bed drag of the SPH model acts (`sph.drag_spreading`),
+    /// docs/sph.md §3 (B.8).
+    pub enum DragSpreading {
+        /// On each particle inside the drag zone z_b <= z < z_b + R_k, at
+        /// its own velocity: −f_d |u_a| u_a.
+        Point,
+        /// Each zone particle's drag spread over the fluid particles inside
+        /// the zone (itself included) by their kernel weights V_a W_ab: the
+        /// total drag is the point-wise one and none acts above z_b + R_k.
+        OneSided,
+    }
+}
+
+choice! {
+    /// Where the SPH k-ε closure applies its wall function (`sph.keps_wall`),
+    /// docs/sph.md §9 (E.5).
+    pub enum KepsWall {
+        /// On the first particle row (z − z_b < d_p), at the particle's own
+        /// distance from the bed.
+        FirstRow,
+        /// Where the column places its wall cell: ε = u_k³/(κ y_P) held at
+        /// y_P = 30 ν0/u* above the bed by mirror images of ε; every
+        /// particle above 2 y_P transports k and ε.
+        WallCell,
+    }
+}
+
+choice! {
     /// Time integrator of the SPH model (`sph.integrator`), docs/sph.md §4.
     pub enum Integrator {
         /// Symplectic Euler, density first: ρ, then u with the new pressure,

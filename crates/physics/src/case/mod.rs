@@ -51,8 +51,8 @@ mod sph_checks;
 mod text;
 
 pub use choice::{
-    value_name, Init, Integrator, KernelCorrection, KernelKind, PressureGradient, TurbulenceModel,
-    WallKind,
+    value_name, DragSpreading, Init, Integrator, KepsWall, KernelCorrection, KernelKind,
+    PressureGradient, TurbulenceModel, WallKind,
 };
 pub use error::CaseError;
 pub use grain::GRAIN_DERIVED_KEYS;

@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 
 use super::origin::{origin_of, Origin, Origins};
 use super::{
-    Init, Integrator, KernelCorrection, KernelKind, PressureGradient, TurbulenceModel, WallKind,
+    DragSpreading, Init, Integrator, KepsWall, KernelCorrection, KernelKind, PressureGradient,
+    TurbulenceModel, WallKind,
 };
 
 /// `[flow]`: the water column.
@@ -97,6 +98,10 @@ pub struct SphSettings {
     pub split_fraction: f64,
     /// Kernel gradient correction of the pressure term.
     pub kernel_correction: KernelCorrection,
+    /// Where the bed drag acts (docs/sph.md §3, B.8).
+    pub drag_spreading: DragSpreading,
+    /// Where the k-ε closure applies its wall function (docs/sph.md §9, E.5).
+    pub keps_wall: KepsWall,
     /// Courant number (-).
     pub cfl: f64,
     /// Time integrator.

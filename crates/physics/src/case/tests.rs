@@ -221,6 +221,39 @@ fn choice_names_round_trip() {
     assert!(e.contains("\"adami\", \"dbc\""), "{e}");
 }
 
+/// The drag-zone options (`sph.drag_spreading`, `sph.keps_wall`): the
+/// paper case's defaults, every value by its name, a wrong value refused
+/// with the values listed, and the scheme line naming an option only off
+/// its default.
+#[test]
+fn drag_zone_options_parse_and_reject() {
+    let c = Case::paper();
+    assert_eq!(c.sph.drag_spreading, DragSpreading::Point);
+    assert_eq!(c.sph.keps_wall, KepsWall::FirstRow);
+    for d in DragSpreading::ALL {
+        let k = format!("sph.drag_spreading={}", d.name());
+        assert_eq!(c.with_overrides(&[&k]).unwrap().sph.drag_spreading, *d);
+    }
+    for w in KepsWall::ALL {
+        let k = format!("sph.keps_wall={}", w.name());
+        assert_eq!(c.with_overrides(&[&k]).unwrap().sph.keps_wall, *w);
+    }
+    let e = c
+        .with_overrides(&["sph.drag_spreading=two-sided"])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("\"point\", \"one-sided\""), "{e}");
+    let e = c
+        .with_overrides(&["sph.keps_wall=bed"])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("\"first-row\", \"wall-cell\""), "{e}");
+    let one = c.with_overrides(&["sph.drag_spreading=one-sided"]).unwrap();
+    assert!(!c.scheme_summary().contains("drag"));
+    assert!(one.scheme_summary().contains("one-sided"));
+    assert_ne!(c.hash(), one.hash());
+}
+
 /// The named levels of the paper case (cases/kazemi2017.toml:
 /// z_b = -8 mm, R_k = 12 mm, H = 50 mm; d_p = 2 mm, h = 2 d_p).
 #[test]

@@ -3,7 +3,10 @@
 
 use std::fmt;
 
-use super::{Case, Integrator, KernelCorrection, KernelKind, PressureGradient, WallKind};
+use super::{
+    Case, DragSpreading, Integrator, KepsWall, KernelCorrection, KernelKind, PressureGradient,
+    WallKind,
+};
 
 impl Case {
     /// The resolved case as TOML (every key).
@@ -80,9 +83,19 @@ impl Case {
             Integrator::MeanDrift => "one-evaluation step with mean-velocity drift",
             Integrator::PredictorCorrector => "predictor–corrector",
         };
+        // the options off their defaults only, so that the line of a default
+        // run stays as it was
+        let drag = match s.drag_spreading {
+            DragSpreading::Point => "",
+            DragSpreading::OneSided => ", drag spread over the zone (one-sided)",
+        };
+        let keps = match s.keps_wall {
+            KepsWall::FirstRow => "",
+            KepsWall::WallCell => ", k-ε wall function at the column's wall cell",
+        };
         format!(
             "{kernel}, h = {} d_p, {pressure}{correction}, shifting {}, δ-SPH {}, {wall} walls, \
-             c0 = {} m/s, {integrator}",
+             c0 = {} m/s, {integrator}{drag}{keps}",
             s.smoothing_ratio, s.shifting, s.density_diffusion, s.sound_speed
         )
     }

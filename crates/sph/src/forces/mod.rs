@@ -27,6 +27,10 @@
 //!   ∇u_a    = Σ_b V_b (u_b − u_a) ⊗ ∇_a W_ab     (u_b mirrored for walls)            (A.3)
 //!   ∇ρ_a    = Σ_b V_b (ρ_b − ρ_a) ∇_a W_ab,   ∇C_a = Σ_b V_b ∇_a W_ab  (shifting)   (A.4)
 //!   τ_a/ρ_a = Closure::stress_per_density(z_a, ∇u_a)                                  (A.5)
+//! pass D (every fluid particle a, after pass A; `sph.drag_spreading`):
+//!   τ_d,a/ρ_a = −f_d(z_a) |u_a| u_a                                      point (B.1)
+//!   τ_d,a/ρ_a = (1/ρ_a) Σ_{b∈Z} W_ab m_b (−f_d |u_b| u_b) / Σ_{c∈Z} V_c W_cb   one-sided (B.8)
+//!     Z = the fluid particles in the drag zone z_b ≤ z < z_b + R_k (a = b, c = b included)
 //! pass B (every fluid particle a):
 //!   Du_a/Dt = Σ_b f_ab + g + τ_d,a/ρ_a                                  paper eq 9 (B.1)
 //!   f_ab    = −m_b Π_ab ∇_a W_ab                                       pressure      (B.2)
@@ -43,11 +47,12 @@
 //! Files: `params.rs` the case as the passes read it ([`Params`]);
 //! `block.rs` the block loop and the lane dispatch (`blocks!`, `dispatch!`,
 //! `entries!`, shared with the k-ε transport); `wall.rs` pass W; `pass_a.rs`
-//! pass A and the Bonet–Lok matrix; `pair.rs` the pair force; `pass_b.rs`
+//! pass A and the Bonet–Lok matrix; `drag.rs` pass D; `pair.rs` the pair force; `pass_b.rs`
 //! pass B and its stripes; `tests.rs` the unit tests. This file holds the
 //! per-evaluation [`Fields`] and [`prepare`].
 
 mod block;
+mod drag;
 mod pair;
 mod params;
 mod pass_a;
@@ -68,6 +73,7 @@ pub use block::LANES_LIMIT;
 pub(crate) use block::{
     blocks, dispatch, entries, lanes, min_image_lanes, padded, total, vector, Block, Vector, IOTA,
 };
+pub use drag::pass_drag;
 pub use pair::pair_force;
 use pair::pair_terms;
 pub use params::Params;
@@ -152,6 +158,13 @@ pub struct Fields {
     pub cv: Vec<f64>,
     /// Du/Dt (m/s²), fluid only.
     pub acc: Vec<[f64; 2]>,
+    /// τ_d/ρ (m/s²): the bed drag of pass D ([`pass_drag`], B.1 or B.8),
+    /// fluid only.
+    pub drag: Vec<f64>,
+    /// Pass D's V_a of the zone particles (padded; kept to reuse its memory).
+    pub zone: Vec<f64>,
+    /// Pass D's m_b τ_d,b/ρ_b / S_b (padded; kept to reuse its memory).
+    pub share: Vec<f64>,
     /// Pass B's per-stripe sums (kept to reuse their memory).
     pub windows: Vec<Window>,
     /// Pass B's stripe bounds ([`stripes`]).

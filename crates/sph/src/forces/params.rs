@@ -1,6 +1,8 @@
 //! [`Params`]: the case as the force passes read it.
 
-use physics::{Case, Closure, Drag, KernelCorrection, PressureGradient, WallKind};
+use physics::{
+    Case, Closure, Drag, DragSpreading, KepsWall, KernelCorrection, PressureGradient, WallKind,
+};
 
 /// The case as the SPH model reads it: a flat copy of the values the hot
 /// loops use, under the case's names (`sph.pressure_gradient` is
@@ -58,6 +60,10 @@ pub struct Params {
     pub closure: Closure,
     /// Bed drag.
     pub drag: Drag,
+    /// Where the drag acts: `sph.drag_spreading` (B.8).
+    pub drag_spreading: DragSpreading,
+    /// Where the k-ε wall function sits: `sph.keps_wall` (E.5).
+    pub keps_wall: KepsWall,
 }
 
 impl Params {
@@ -92,6 +98,8 @@ impl Params {
             wall: case.sph.wall,
             closure: case.closure(),
             drag: case.drag(),
+            drag_spreading: case.sph.drag_spreading,
+            keps_wall: case.sph.keps_wall,
         }
     }
 

@@ -5,7 +5,8 @@ use super::*;
 
 /// Pass A: continuity (A.1), δ-SPH (A.2), velocity, density and
 /// concentration gradients (A.3–A.4), the moment matrix and its inverse
-/// (C.1), and the closure stress (A.5).
+/// (C.1), and the closure stress (A.5); then the bed drag (pass D,
+/// [`pass_drag`]).
 ///
 /// One parallel loop over fixed chunks of particles: each particle's sums,
 /// then its L_a, c_a (B.7), τ_a/ρ_a and τ_a/ρ_a² (its own values only: the same bits
@@ -103,6 +104,7 @@ pub fn pass_a<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
     f.l = l;
     f.ts = ts;
     f.cv = cv;
+    pass_drag(k, prm, grid, pt, f);
 }
 
 /// Which optional sums pass A takes: the density and concentration

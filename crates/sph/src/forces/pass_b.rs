@@ -177,7 +177,8 @@ pub fn pass_b<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: &mu
                 } else {
                     -prm.g
                 };
-                o[0] += prm.g * prm.slope + prm.drag.acceleration(pt.z[a], pt.u[a]);
+                // the drag of pass D (run by pass A on these positions and velocities)
+                o[0] += prm.g * prm.slope + f.drag[a];
                 o[1] += gz;
             }
         });

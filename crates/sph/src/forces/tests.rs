@@ -2,7 +2,7 @@ use super::pass_b::stripe_len;
 use super::*;
 use crate::kernel::{CubicSpline, WendlandC2};
 use approx::assert_relative_eq;
-use physics::KernelCorrection;
+use physics::{DragSpreading, KernelCorrection};
 use rand::{Rng, SeedableRng};
 
 /// The paper case at 4 mm with the fluid particles displaced randomly by
@@ -221,6 +221,7 @@ fn evaluate_bits<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles) -> 
                 .chain(&r.moment),
         );
         v.extend(f.acc[a]);
+        v.push(f.drag[a]);
     }
     v.into_iter().map(f64::to_bits).collect()
 }
@@ -231,12 +232,18 @@ fn evaluate_bits<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles) -> 
 #[test]
 fn passes_agree_across_lanes_threads_and_a_plain_sum() {
     let (case, pt, grid) = perturbed(0.0008, 5);
-    for (kernel, kernel_correction) in [
-        ("wendland", KernelCorrection::Pressure),
-        ("cubic", KernelCorrection::Off),
+    for (kernel, kernel_correction, drag_spreading) in [
+        ("wendland", KernelCorrection::Pressure, DragSpreading::Point),
+        ("cubic", KernelCorrection::Off, DragSpreading::Point),
+        (
+            "wendland",
+            KernelCorrection::Pressure,
+            DragSpreading::OneSided,
+        ),
     ] {
         let prm = Params {
             kernel_correction,
+            drag_spreading,
             ..Params::of(&case)
         };
         let run = |limit: u8, threads: usize| {
@@ -258,7 +265,7 @@ fn passes_agree_across_lanes_threads_and_a_plain_sum() {
         assert_eq!(run(0, 2), reference, "{kernel}: 2 threads differ");
         // Dρ/Dt against a plain pair loop (same terms, other order)
         let k = WendlandC2::new(prm.h);
-        if kernel == "wendland" {
+        if kernel == "wendland" && drag_spreading == DragSpreading::Point {
             let mut f = Fields::default();
             prepare(&pt, &mut f);
             pass_wall(k, &prm, &grid, &pt, &mut f);
@@ -278,4 +285,69 @@ fn passes_agree_across_lanes_threads_and_a_plain_sum() {
             }
         }
     }
+}
+
+/// One-sided drag spreading (B.8) on a jittered 4 mm lattice with a
+/// velocity rising from the bed: the total drag Σ m_a τ_d,a/ρ_a is the
+/// point-wise total to round-off, no particle at or above the zone top
+/// z_b + R_k and no wall feels drag, and the drag moves: the top row of the
+/// zone, the fastest, gives part of its drag to the slower rows below.
+#[test]
+fn one_sided_drag_spreading_keeps_the_total_inside_the_zone() {
+    let case = physics::Case::paper()
+        .with_overrides(&["sph.particle_spacing=0.004"])
+        .unwrap();
+    let (mut pt, _) = crate::particles::Particles::lattice(&case, &|z| 0.05 + 8.0 * (z + 0.008));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for i in 0..pt.len() {
+        if pt.kind[i] == Kind::Fluid {
+            pt.x[i] = (pt.x[i] + rng.gen_range(-0.0008..0.0008)).rem_euclid(0.2);
+            pt.z[i] += rng.gen_range(-0.0008..0.0008);
+            pt.rho[i] += rng.gen_range(-1.0..1.0);
+        }
+    }
+    let mut grid = Grid::new(0.2, -0.03, 0.11, case.support());
+    grid.build(&pt.x, &pt.z);
+    let order = grid.sorted.clone();
+    pt.permute(&order, &mut Vec::new());
+    grid.build(&pt.x, &pt.z);
+    let drag = |drag_spreading| {
+        let prm = Params {
+            drag_spreading,
+            ..Params::of(&case)
+        };
+        let k = WendlandC2::new(prm.h);
+        let mut f = Fields::default();
+        prepare(&pt, &mut f);
+        pass_wall(k, &prm, &grid, &pt, &mut f);
+        pass_a(k, &prm, &grid, &pt, &mut f);
+        f.drag
+    };
+    let (point, spread) = (drag(DragSpreading::Point), drag(DragSpreading::OneSided));
+    let total = |d: &[f64]| (0..pt.len()).map(|a| pt.mass[a] * d[a]).sum::<f64>();
+    let (tp, ts) = (total(&point), total(&spread));
+    assert!(tp < 0.0);
+    assert!((ts / tp - 1.0).abs() < 1e-12, "total {ts} against {tp}");
+    let top = case.drag_top();
+    for a in 0..pt.len() {
+        let inside = pt.kind[a] == Kind::Fluid && case.drag().in_zone(pt.z[a]);
+        if inside {
+            assert!(spread[a] < 0.0, "z = {}: no drag", pt.z[a]);
+        } else {
+            assert_eq!(spread[a], 0.0, "z = {}: drag outside the zone", pt.z[a]);
+        }
+    }
+    // the top row of the zone (within d_p of its top) carries less drag
+    let row = |d: &[f64]| {
+        (0..pt.len())
+            .filter(|&a| pt.kind[a] == Kind::Fluid && pt.z[a] < top && pt.z[a] >= top - 0.004)
+            .map(|a| pt.mass[a] * d[a])
+            .sum::<f64>()
+    };
+    assert!(
+        row(&spread) > 0.95 * row(&point),
+        "top row {} against {}",
+        row(&spread),
+        row(&point)
+    );
 }

@@ -42,7 +42,7 @@ impl Solver {
             p: f.p[a],
             tau_model: rho * f.stress[a][1],
             tau_visc: rho * self.prm.nu0 * f.a[a].grad[1],
-            drag: self.prm.drag.acceleration(p.z[a], p.u[a]),
+            drag: f.drag[a],
             k: p.k.get(a).copied().unwrap_or(f64::NAN),
             eps: p.eps.get(a).copied().unwrap_or(f64::NAN),
             nut: match self.prm.closure {
