@@ -531,6 +531,53 @@ mod tests {
         }
     }
 
+    /// The wall-cell images (E.6): with k uniform and ε = ε_P(k) nothing
+    /// moves near the bed; with ε = 2 ε_P(k) the particles within 2h of
+    /// z_w = z_b + y_P lose ε and the others away from the surface do not;
+    /// the first-row default has no ε images at the bed, and no particle
+    /// of the 4 mm lattice lies in the wall cell's own layer.
+    #[test]
+    fn wall_cell_images_pull_epsilon_to_the_wall_value() {
+        let ke = KEpsilon::standard(0.41);
+        let k0 = 2e-3;
+        let base = physics::Case::paper()
+            .with_overrides(&["sph.particle_spacing=0.004", "turbulence.model=k-epsilon"])
+            .unwrap();
+        for wall in [KepsWall::WallCell, KepsWall::FirstRow] {
+            let key = format!("sph.keps_wall={}", wall.name());
+            let case = base.with_overrides(&[&key]).unwrap();
+            let m = Model::of(&Params::of(&case)).unwrap();
+            assert!(
+                (m.wall_height * case.shear_velocity() / case.flow.viscosity - 30.0).abs() < 1e-9
+            );
+            let ep = ke.wall_dissipation(k0, m.wall_height);
+            for (scale, moves) in [(1.0, false), (2.0, true)] {
+                let mut s = Solver::new(&case, &|_| 0.0);
+                for a in 0..s.parts.len() {
+                    (s.parts.k[a], s.parts.eps[a]) = (k0, scale * ep);
+                }
+                s.evaluate();
+                let mut t = Inputs::default();
+                t.fill(&m, &s.parts);
+                let mut near = 0;
+                for (z, lk, le) in laplacians(&s, &m, &t) {
+                    assert!(!m.in_wall_layer(z) || wall == KepsWall::FirstRow, "z = {z}");
+                    assert!(lk.abs() < 1e-12 * k0, "z = {z}: a uniform k diffuses");
+                    if m.depth - z < m.support {
+                        continue;
+                    }
+                    if moves && wall == KepsWall::WallCell && m.sees_wall_cell(z) {
+                        near += 1;
+                        assert!(le < 0.0, "z = {z}: ε above ε_P does not fall ({le})");
+                    } else {
+                        assert!(le.abs() < 1e-9 * ep, "z = {z}: L[ε] = {le}");
+                    }
+                }
+                assert_eq!(near > 0, moves && wall == KepsWall::WallCell);
+            }
+        }
+    }
+
     /// The start: the local equilibrium of the velocity's shear where no
     /// fields are given (ν_t = l² |∂u/∂z|, so P = ε), the wall function in
     /// the wall layer, and never below the rest seed.

@@ -131,6 +131,10 @@ choice! {
         /// the zone (itself included) by their kernel weights V_a W_ab: the
         /// total drag is the point-wise one and none acts above z_b + R_k.
         OneSided,
+        /// On each zone particle, at the kernel average of the velocity
+        /// over the zone's particles (itself included), Σ V_b u_b W_ab /
+        /// Σ V_b W_ab.
+        ZoneVelocity,
     }
 }
 

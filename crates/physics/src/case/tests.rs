@@ -242,7 +242,10 @@ fn drag_zone_options_parse_and_reject() {
         .with_overrides(&["sph.drag_spreading=two-sided"])
         .unwrap_err()
         .to_string();
-    assert!(e.contains("\"point\", \"one-sided\""), "{e}");
+    assert!(
+        e.contains("\"point\", \"one-sided\", \"zone-velocity\""),
+        "{e}"
+    );
     let e = c
         .with_overrides(&["sph.keps_wall=bed"])
         .unwrap_err()

@@ -88,6 +88,7 @@ impl Case {
         let drag = match s.drag_spreading {
             DragSpreading::Point => "",
             DragSpreading::OneSided => ", drag spread over the zone (one-sided)",
+            DragSpreading::ZoneVelocity => ", drag at the zone-averaged velocity",
         };
         let keps = match s.keps_wall {
             KepsWall::FirstRow => "",

@@ -11,8 +11,9 @@ use super::*;
 /// the state they see).
 ///
 /// ```text
-/// point:      τ_d,a/ρ_a = −f_d(z_a) |u_a| u_a                                        (B.1)
-/// one-sided:  S_b = Σ_{a∈Z} V_a W_ab,   τ_d,a/ρ_a = (1/ρ_a) Σ_{b∈Z} W_ab m_b (−f_d |u_b| u_b)/S_b   (B.8)
+/// point:          τ_d,a/ρ_a = −f_d(z_a) |u_a| u_a                                        (B.1)
+/// one-sided:      S_b = Σ_{a∈Z} V_a W_ab,   τ_d,a/ρ_a = (1/ρ_a) Σ_{b∈Z} W_ab m_b (−f_d |u_b| u_b)/S_b   (B.8)
+/// zone-velocity:  ũ_a = Σ_{b∈Z} V_b u_b W_ab / Σ_{b∈Z} V_b W_ab,   τ_d,a/ρ_a = −f_d |ũ_a| ũ_a   (B.9)
 /// ```
 /// with Z the fluid particles inside the zone z_b ≤ z < z_b + R_k, a = b
 /// included (W_aa = W(0)). Σ_a m_a τ_d,a/ρ_a = Σ_b m_b (−f_d |u_b| u_b):
@@ -41,6 +42,11 @@ pub fn pass_drag<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
     }
     let in_zone = |a: usize| pt.kind[a] == Kind::Fluid && prm.drag.in_zone(pt.z[a]);
     let w0 = k.w(0.0);
+    if prm.drag_spreading == DragSpreading::ZoneVelocity {
+        zone_velocity(k, prm, grid, pt, f, &mut drag);
+        f.drag = drag;
+        return;
+    }
     // V_a of the zone's particles (0 elsewhere), then m_b τ_d,b/ρ_b / S_b
     let mut zone = std::mem::take(&mut f.zone);
     padded(&mut zone, n, 0.0);
@@ -83,6 +89,52 @@ pub fn pass_drag<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
     f.zone = zone;
     f.share = share;
     f.drag = drag;
+}
+
+/// The drag (B.9) at the zone-averaged velocity into `drag`.
+fn zone_velocity<K: Kernel>(
+    k: K,
+    prm: &Params,
+    grid: &Grid,
+    pt: &Particles,
+    f: &mut Fields,
+    drag: &mut [f64],
+) {
+    let n = pt.len();
+    let in_zone = |a: usize| pt.kind[a] == Kind::Fluid && prm.drag.in_zone(pt.z[a]);
+    let w0 = k.w(0.0);
+    // V_b and V_b u_b of the zone's particles (0 elsewhere)
+    let (mut zone, mut share) = (std::mem::take(&mut f.zone), std::mem::take(&mut f.share));
+    padded(&mut zone, n, 0.0);
+    padded(&mut share, n, 0.0);
+    par_chunks([&mut zone[..n], &mut share[..n]], n, CHUNK).for_each(|(lo, [z, vu])| {
+        for i in 0..z.len() {
+            let a = lo + i;
+            (z[i], vu[i]) = if in_zone(a) {
+                (f.vol[a], f.vol[a] * pt.u[a])
+            } else {
+                (0.0, 0.0)
+            };
+        }
+    });
+    f.check(grid, n);
+    {
+        let (fr, zr, sr) = (&*f, &zone, &share);
+        par_chunks([&mut drag[..]], n, PASS_CHUNK).for_each(|(lo, [d])| {
+            for (i, d) in d.iter_mut().enumerate() {
+                let a = lo + i;
+                *d = if in_zone(a) {
+                    let v = zr[a] * w0 + dispatch!(zone_sum, zone_sum_entry, (k, grid, fr, zr, a));
+                    let vu = sr[a] * w0 + dispatch!(zone_sum, zone_sum_entry, (k, grid, fr, sr, a));
+                    prm.drag.acceleration(pt.z[a], vu / v)
+                } else {
+                    0.0
+                };
+            }
+        });
+    }
+    f.zone = zone;
+    f.share = share;
 }
 
 /// Σ_b v_b W_ab over the neighbours b ≠ a of particle a (v padded; 0 for

@@ -240,6 +240,11 @@ fn passes_agree_across_lanes_threads_and_a_plain_sum() {
             KernelCorrection::Pressure,
             DragSpreading::OneSided,
         ),
+        (
+            "wendland",
+            KernelCorrection::Pressure,
+            DragSpreading::ZoneVelocity,
+        ),
     ] {
         let prm = Params {
             kernel_correction,
