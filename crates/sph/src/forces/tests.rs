@@ -334,12 +334,12 @@ fn one_sided_drag_spreading_keeps_the_total_inside_the_zone() {
     assert!(tp < 0.0);
     assert!((ts / tp - 1.0).abs() < 1e-12, "total {ts} against {tp}");
     let top = case.drag_top();
-    for a in 0..pt.len() {
+    for (a, &d) in spread.iter().enumerate().take(pt.len()) {
         let inside = pt.kind[a] == Kind::Fluid && case.drag().in_zone(pt.z[a]);
         if inside {
-            assert!(spread[a] < 0.0, "z = {}: no drag", pt.z[a]);
+            assert!(d < 0.0, "z = {}: no drag", pt.z[a]);
         } else {
-            assert_eq!(spread[a], 0.0, "z = {}: drag outside the zone", pt.z[a]);
+            assert_eq!(d, 0.0, "z = {}: drag outside the zone", pt.z[a]);
         }
     }
     // the top row of the zone (within d_p of its top) carries less drag
