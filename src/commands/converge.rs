@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use verify::schedule::Scheme;
+use verify::measure::Reference;
+use verify::plan::{Outcome, StudyPlan};
+use verify::schemes::Scheme;
 use verify::studies::converge::ConvergeOutcome;
 
 use super::progress::SphBars;
@@ -50,11 +52,11 @@ pub struct Study {
 }
 
 impl Study {
-    /// The checked case and schemes (exit 2 on bad input).
-    pub fn options(&self, v: Verbosity) -> anyhow::Result<(physics::Case, Vec<Scheme>)> {
+    /// The checked case and schemes (exit 2 on bad input; the SPH
+    /// settings are warned about with the plan's reference, [`plan`]).
+    pub fn options(&self) -> anyhow::Result<(physics::Case, Vec<Scheme>)> {
         super::check_start_scale(self.start_scale)?;
         let case = self.case.load_for_sph()?;
-        super::warn_sph_settings(&case, v);
         if self.spacings.is_empty() || self.spacings.iter().any(|d| !(d.is_finite() && *d > 0.0)) {
             return Err(InputError(
                 "--spacings: give positive spacings in m, e.g. 0.004,0.002".into(),
@@ -106,21 +108,33 @@ fn parse_scheme(s: &str) -> anyhow::Result<Scheme> {
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
-    let (case, schemes) = args.study.options(v)?;
+    let (case, schemes) = args.study.options()?;
     let dir = out_dir(args.out.as_deref(), "converge", &case)?;
+    let (plan, reference) = plan(&case, &args.study, &schemes, v)?;
     let mut bars = SphBars::new(v);
     super::stop_studies_on_signals();
-    let outcome = verify::studies::converge::converge(
-        &case,
-        &args.study.spacings,
-        &schemes,
-        args.study.start_scale,
-        &dir,
-        args.threads,
-        &mut |l, p| bars.update(l, p),
-    );
+    let t0 = std::time::Instant::now();
+    let outcome = plan.run_and_collect(&reference, &dir, args.threads, t0, &mut |l, p| {
+        bars.update(l, p)
+    });
     bars.finish();
     super::exit_if_stopped(&dir);
-    let outcome = outcome?;
-    report(&outcome, &dir, v)
+    match outcome? {
+        Outcome::Converge(o) => report(&o, &dir, v),
+        _ => unreachable!("a converge plan"),
+    }
+}
+
+/// The plan of the study and its 1-D reference, with the warnings about
+/// the case's SPH settings (also `roughbed plan converge`).
+pub fn plan(
+    case: &physics::Case,
+    study: &Study,
+    schemes: &[Scheme],
+    v: Verbosity,
+) -> anyhow::Result<(StudyPlan, Reference)> {
+    let (plan, reference) =
+        verify::studies::converge::plan(case, &study.spacings, schemes, study.start_scale)?;
+    super::warn_sph_settings(case, Some(&reference.steady), v);
+    Ok((plan, reference))
 }

@@ -95,7 +95,7 @@ pub fn run(
     }
     let mut case = study.case.load()?;
     if study.quick {
-        case = ::verify::schedule::quick_case(&case)?;
+        case = ::verify::schemes::quick_case(&case)?;
     }
     let dir = out_dir(out, "verify-external", &case)?;
     let opts = ExternalOptions {

@@ -59,7 +59,7 @@ pub fn set_verbosity(v: Verbosity) {
 /// The signal that stopped a study (SIGINT or SIGTERM); 0 while none came.
 static SIGNAL: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
 
-/// The harness's stop flag ([`::verify::schedule::stop_flag`]), for the
+/// The harness's stop flag ([`::verify::run::stop_flag`]), for the
 /// signal handler.
 static STOP: std::sync::OnceLock<&'static std::sync::atomic::AtomicBool> =
     std::sync::OnceLock::new();
@@ -83,7 +83,7 @@ extern "C" fn on_signal(sig: libc::c_int) {
 /// process at once. [`exit_if_stopped`] then ends the command.
 pub fn stop_studies_on_signals() {
     let flag: &'static std::sync::Arc<std::sync::atomic::AtomicBool> =
-        Box::leak(Box::new(::verify::schedule::stop_flag()));
+        Box::leak(Box::new(::verify::run::stop_flag()));
     let _ = STOP.set(flag);
     #[cfg(unix)]
     // SAFETY: installing a handler that only stores to atomics (and calls
@@ -457,9 +457,11 @@ pub fn print_warnings(warnings: &[String], v: Verbosity) {
 
 /// Weak compressibility needs c0 >= 10 × the largest expected velocity
 /// (density errors ~ Ma² <= 1 %). The 1-D steady maximum velocity of the
-/// case is the expected one; warn (not refuse: a spin-up from rest never
-/// gets there quickly) when c0 is below 10 × it.
-pub fn warn_sph_settings(case: &Case, v: Verbosity) {
+/// case (`steady`, the solution the run starts from or is measured
+/// against; none when the 1-D solve failed) is the expected one; warn (not
+/// refuse: a spin-up from rest never gets there quickly) when c0 is below
+/// 10 × it.
+pub fn warn_sph_settings(case: &Case, steady: Option<&::column::Steady>, v: Verbosity) {
     if v == Verbosity::Quiet {
         return;
     }
@@ -473,7 +475,7 @@ pub fn warn_sph_settings(case: &Case, v: Verbosity) {
              sph.smoothing_ratio = 2, or --set sph.kernel_correction=off"
         );
     }
-    if let Ok(s) = ::column::solve_steady(case) {
+    if let Some(s) = steady {
         let u = s.summary.u_max;
         if case.sph.sound_speed < 10.0 * u {
             eprintln!(

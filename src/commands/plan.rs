@@ -90,13 +90,12 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     }
     let plan = match &args.study {
         StudyCmd::Verify(a) => {
-            let (case, opts) = a.study.options(v, None)?;
-            ::verify::studies::verify::plan(&case, &opts)?.0
+            let (case, opts) = a.study.options(None)?;
+            verify::plan(&case, &opts, v)?.0
         }
         StudyCmd::Converge(a) => {
-            let (case, schemes) = a.study.options(v)?;
-            let s = &a.study;
-            ::verify::studies::converge::plan(&case, &s.spacings, &schemes, s.start_scale)?.0
+            let (case, schemes) = a.study.options()?;
+            converge::plan(&case, &a.study, &schemes, v)?.0
         }
         StudyCmd::Sweep(a) => {
             let (case, parameters) = a.study.options()?;

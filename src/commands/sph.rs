@@ -7,10 +7,17 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use anyhow::Context;
-use serde::Serialize;
+use verify::run::files::{
+    is_vtk_output, recorded_interval, MIN_WINDOW_SAMPLES, STANDALONE_FILES, VTK_DIR,
+};
+use verify::run::{Against, Measured, Options, Resume, Run, Start, Window};
 
 use super::progress::SphBars;
 use super::{out_dir, write_file, CaseArgs, InputError, Verbosity};
+
+/// Heights at which `roughbed sph --init column` tabulates its start
+/// (n + 1 equally spaced from the bed level to the surface).
+const START_SAMPLES: usize = 400;
 
 /// Exit code of a run stopped by Ctrl-C (128 + SIGINT).
 const EXIT_INTERRUPTED: i32 = 130;
@@ -82,32 +89,15 @@ pub struct Args {
     pub force: bool,
 }
 
-/// The files `roughbed sph` writes into its output directory (besides
-/// `vtk/`).
-const OUTPUT_FILES: [&str; 6] = [
-    sph::checkpoint::FILE,
-    "profile.csv",
-    "planeflux.csv",
-    "history.csv",
-    "windows.csv",
-    "summary.json",
-];
-
-/// Whether `name` is one of the files `roughbed sph` writes into `vtk/`.
-fn is_vtk_output(name: &str) -> bool {
-    name == "particles.pvd"
-        || (name.starts_with("particles_") && (name.ends_with(".vtp") || name.ends_with(".vtk")))
-}
-
 /// The files of an earlier run in `dir` (its outputs, and `vtk/` when it
 /// holds snapshots).
 fn earlier_run_files(dir: &std::path::Path) -> Vec<String> {
-    let mut found: Vec<String> = OUTPUT_FILES
+    let mut found: Vec<String> = STANDALONE_FILES
         .iter()
         .filter(|f| dir.join(f).exists())
         .map(|f| f.to_string())
         .collect();
-    if let Ok(entries) = std::fs::read_dir(dir.join("vtk")) {
+    if let Ok(entries) = std::fs::read_dir(dir.join(VTK_DIR)) {
         if entries
             .flatten()
             .any(|e| is_vtk_output(&e.file_name().to_string_lossy()))
@@ -121,14 +111,14 @@ fn earlier_run_files(dir: &std::path::Path) -> Vec<String> {
 /// Delete the files of an earlier run in `dir` (`--force`): its outputs and
 /// snapshots; other files are left alone.
 fn clear_earlier_run(dir: &std::path::Path) -> anyhow::Result<()> {
-    for f in OUTPUT_FILES {
+    for f in STANDALONE_FILES {
         let p = dir.join(f);
         if p.exists() {
             std::fs::remove_file(&p)
                 .with_context(|| format!("--force: cannot delete {}", p.display()))?;
         }
     }
-    let vtk = dir.join("vtk");
+    let vtk = dir.join(VTK_DIR);
     if let Ok(entries) = std::fs::read_dir(&vtk) {
         for e in entries.flatten() {
             if is_vtk_output(&e.file_name().to_string_lossy()) {
@@ -141,78 +131,6 @@ fn clear_earlier_run(dir: &std::path::Path) -> anyhow::Result<()> {
     }
     Ok(())
 }
-
-#[derive(Serialize)]
-struct Summary<'a> {
-    case: &'a str,
-    case_hash: String,
-    t_end: f64,
-    interrupted: bool,
-    /// `null` when not judged (see `steadiness`).
-    steady: Option<bool>,
-    /// "steady", "not steady", "not judged" or "nothing averaged".
-    steadiness: &'static str,
-    /// Length of the averaging window actually run (s).
-    averaging_window: f64,
-    /// Shortest window over which steadiness is judged (s).
-    min_steadiness_window: Option<f64>,
-    trend: f64,
-    /// m^2/s
-    q_mean: f64,
-    /// m^2/s
-    q_1d: Option<f64>,
-    stats: &'a sph::RunStats,
-    /// Share of the plane-flux total carried by pressure pairs over the
-    /// mid-depth band (docs/validation.md §1, verify::measure).
-    pressure_share_mid_depth: f64,
-    /// m^2/s, mean over the same band
-    nu_numerical_mid_depth: f64,
-    /// Units of the dimensional entries above.
-    units: Units,
-    scheme: &'a physics::case::SphSettings,
-    turbulence: &'a physics::case::Turbulence,
-}
-
-/// The unit of every dimensional entry of summary.json (the others are
-/// dimensionless: trend, share, counts); `stats` mirrors the `stats` entry.
-#[derive(Serialize)]
-struct Units {
-    t_end: &'static str,
-    averaging_window: &'static str,
-    min_steadiness_window: &'static str,
-    q_mean: &'static str,
-    q_1d: &'static str,
-    nu_numerical_mid_depth: &'static str,
-    stats: StatsUnits,
-}
-
-#[derive(Serialize)]
-struct StatsUnits {
-    wall_seconds: &'static str,
-    particle_steps_per_second: &'static str,
-    dt: &'static str,
-    t: &'static str,
-}
-
-const UNITS: Units = Units {
-    t_end: "s",
-    averaging_window: "s",
-    min_steadiness_window: "s",
-    q_mean: "m^2/s",
-    q_1d: "m^2/s",
-    nu_numerical_mid_depth: "m^2/s",
-    stats: StatsUnits {
-        wall_seconds: "s",
-        particle_steps_per_second: "1/s",
-        dt: "s",
-        t: "s",
-    },
-};
-
-/// Steadiness is judged over a window of at least
-/// [`column::min_steadiness_window`] (half the relaxation time of the flow)
-/// and at least this many samples (docs/usage.md §2.1).
-const MIN_WINDOW_SAMPLES: usize = 10;
 
 pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
@@ -307,7 +225,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         )
     });
     if let Some(p) = args.case.input_file() {
-        let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| out.join(f)).collect();
+        let outputs: Vec<PathBuf> = STANDALONE_FILES.iter().map(|f| out.join(f)).collect();
         super::refuse_overwriting_inputs(&outputs, &[("the case file", p)]).context("--out")?;
     }
     // an earlier run's files are never replaced or mixed with this run's:
@@ -349,8 +267,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             write_file(&out.join(sph::checkpoint::FILE), &bytes)?;
         }
     }
-    let ck_dir = out.clone();
-    // the 1-D steady profile: seeds --init column and is the reference for q
+    // the 1-D steady state: seeds --init column and is the reference for q
     let need_profile = case.sph.init == physics::Init::Column && args.resume.is_none();
     let steady = match column::solve_steady(&case) {
         Ok(s) => Some(s),
@@ -358,31 +275,6 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             return Err(anyhow::Error::new(e).context("1-D column solve for --init column"))
         }
         Err(_) => None,
-    };
-    let init_profile = match (&steady, need_profile) {
-        (Some(st), true) => {
-            let s = case.sph.init_scale;
-            Some(
-                (0..=400)
-                    .map(|k| {
-                        let z = case.bed.level + case.column_height() * k as f64 / 400.0;
-                        (z, s * st.velocity_at(z))
-                    })
-                    .collect(),
-            )
-        }
-        _ => None,
-    };
-    // k-ε: the column's k and ε, scaled as its own spin-up scales them
-    // (k s², ε s³, docs/column.md §7)
-    let init_turbulence = match (&steady, need_profile) {
-        (Some(st), true) => st.turbulence.as_ref().map(|t| {
-            let s = case.sph.init_scale;
-            (0..t.z.len())
-                .map(|i| (t.z[i], s * s * t.k[i], s * s * s * t.epsilon[i]))
-                .collect()
-        }),
-        _ => None,
     };
     // what the run will cost, before it starts: refuse what the machine
     // cannot hold, warn about what takes hours
@@ -418,7 +310,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
         // a second handler in the same process (tests) is not an error here
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
-    super::warn_sph_settings(&case, v);
+    super::warn_sph_settings(&case, steady.as_ref(), v);
     if t_end <= case.sph.average_from && v != Verbosity::Quiet {
         // legitimate for a spin-up to be resumed later with a longer --t-end
         eprintln!(
@@ -428,105 +320,59 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
             case.sph.average_from
         );
     }
-    let opts = sph::RunOptions {
-        init_profile,
-        init_turbulence,
-        t_end: Some(t_end),
-        checkpoint_dir: Some(ck_dir.clone()),
-        resume: args.resume.is_some(),
-        stop: Some(stop.clone()),
-        vtk_every,
-        vtk_dir: Some(out.join("vtk")),
+    // `roughbed sph` tabulates the start at 401 equally spaced heights
+    let run = Run {
+        label: case.name.clone(),
+        case: case.clone(),
+        start: if need_profile {
+            Start::Scaled {
+                scale: case.sph.init_scale,
+                samples: Some(START_SAMPLES),
+            }
+        } else {
+            Start::Rest
+        },
+        window: Window {
+            average_from: case.sph.average_from,
+            t_end,
+        },
+        out_dir: Some(out.clone()),
+    };
+    let opts = Options {
         threads: args.threads,
+        resume: if args.resume.is_some() {
+            Resume::Always
+        } else {
+            Resume::Never
+        },
+        vtk_every,
+        stop: Some(stop.clone()),
         ..Default::default()
     };
-    if vtk_every.is_some() {
-        std::fs::create_dir_all(out.join("vtk"))
-            .with_context(|| format!("cannot create {}", out.join("vtk").display()))?;
-    }
     let q1 = steady.as_ref().map(|s| s.summary.q);
     let mut bars = SphBars::new(v).with_reference(q1);
-    let label = case.name.clone();
-    let result = sph::run(&case, &opts, &mut |p| bars.update(&label, p));
+    let result = run.execute(Against::Own(steady.as_ref()), &opts, &mut |l, p| {
+        bars.update(l, p)
+    });
     bars.finish();
-    let res = result.with_context(|| format!("SPH run of case `{}`", case.name))?;
+    let done = result.map_err(|e| match e {
+        verify::HarnessError::Sph { source, .. } => {
+            anyhow::Error::new(source).context(format!("SPH run of case `{}`", case.name))
+        }
+        e => anyhow::Error::new(e),
+    })?;
+    let Measured::Standalone(sum) = done.measured else {
+        unreachable!("a run on its own is measured on its own")
+    };
+    let res = &done.output;
     let t_run = res.stats.t;
-    write_file(&out.join("profile.csv"), res.profile.to_csv().as_bytes())?;
-    write_file(
-        &out.join("planeflux.csv"),
-        res.plane_flux.to_csv().as_bytes(),
-    )?;
-    write_file(
-        &out.join("history.csv"),
-        sph::history_csv(&res.history).as_bytes(),
-    )?;
-    write_file(
-        &out.join("windows.csv"),
-        sph::windows_csv(&res.windows, &res.profile.z, t_run).as_bytes(),
-    )?;
-    if out.join("vtk").is_dir() {
-        write_pvd(&out.join("vtk"), vtk_every)?;
-    }
-    // steadiness: judged only over a long enough window (docs/usage.md §2.1)
-    let avg: Vec<f64> = res
-        .history
-        .iter()
-        .filter(|h| h.t >= case.sph.average_from)
-        .map(|h| h.t)
-        .collect();
-    let window = match (avg.first(), avg.last()) {
-        (Some(a), Some(b)) => b - a,
-        _ => 0.0,
-    };
-    let min_window = steady
-        .as_ref()
-        .map(|s| column::min_steadiness_window(&case, &s.summary))
-        .filter(|t| t.is_finite());
-    let averaged = avg.len() >= 3 && res.q_mean.is_finite();
-    let judged = averaged
-        && res.trend.is_finite()
-        && avg.len() >= MIN_WINDOW_SAMPLES
-        && min_window.is_some_and(|m| window >= m);
-    let steadiness = match (averaged, judged) {
-        (false, _) => "nothing averaged",
-        (true, false) => "not judged",
-        (true, true) if res.steady => "steady",
-        (true, true) => "not steady",
-    };
-    // the mid-depth band means of docs/validation.md §1, the same numbers
-    // `roughbed verify` reports (verify::measure)
-    let pf = &res.plane_flux;
-    let (share, nu_num) = if averaged {
-        (
-            verify::measure::pressure_share_mid(&case, pf).unwrap_or(f64::NAN),
-            verify::measure::nu_numerical_mid(&case, pf),
-        )
-    } else {
-        (f64::NAN, f64::NAN)
-    };
-    let summary = Summary {
-        case: &case.name,
-        case_hash: format!("{:016x}", case.hash()),
-        t_end,
-        interrupted: res.interrupted,
-        steady: judged.then_some(res.steady),
-        steadiness,
-        averaging_window: window,
-        min_steadiness_window: min_window,
-        trend: res.trend,
-        q_mean: res.q_mean,
-        q_1d: q1,
-        stats: &res.stats,
-        pressure_share_mid_depth: share,
-        nu_numerical_mid_depth: nu_num,
-        units: UNITS,
-        scheme: &case.sph,
-        turbulence: &case.turbulence,
-    };
-    write_file(
-        &out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?.as_bytes(),
-    )?;
+    let (window, min_window) = (sum.averaging_window, sum.min_steadiness_window);
+    let (averaged, steadiness, share, nu_num) = (
+        sum.averaged(),
+        sum.steadiness,
+        sum.pressure_share_mid_depth,
+        sum.nu_numerical_mid_depth,
+    );
     if v != Verbosity::Quiet {
         let st = &res.stats;
         println!(
@@ -551,7 +397,7 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
                 _ => format!(
                     "steadiness not judged: the {window:.3} s window ({} samples) is shorter \
                      than {}",
-                    avg.len(),
+                    sum.samples,
                     match min_window {
                         Some(m) => format!(
                             "{m:.3} s (half the relaxation time of the flow) or \
@@ -707,19 +553,6 @@ pub(super) fn shell_word(s: &str) -> String {
     }
 }
 
-/// The line of `particles.pvd` that records the interval of the series.
-const PVD_EVERY: &str = "<!-- roughbed sph vtk_every = ";
-
-/// The interval of the snapshot series recorded in `dir/particles.pvd`.
-fn recorded_interval(dir: &Path) -> Option<f64> {
-    let text = std::fs::read_to_string(dir.join("particles.pvd")).ok()?;
-    text.lines()
-        .find_map(|l| l.trim().strip_prefix(PVD_EVERY))
-        .and_then(|l| l.strip_suffix(" s -->"))
-        .and_then(|l| l.parse::<f64>().ok())
-        .filter(|e| e.is_finite() && *e > 0.0)
-}
-
 /// The numbers of the snapshots `particles_NNNNN.vtp` in `dir`.
 fn snapshot_numbers(dir: &Path) -> Vec<u64> {
     let Ok(entries) = std::fs::read_dir(dir) else {
@@ -797,51 +630,6 @@ fn vtk_interval(
         }
         (Some(e), _) => Ok(Some(e)),
     }
-}
-
-/// `vtk/particles.pvd`: a ParaView collection of every snapshot in `dir`
-/// with its physical time (read from the snapshot's title line), so that
-/// ParaView's time axis is in seconds, also across resumed runs; and the
-/// interval of the series (this run's, else the one recorded before), for
-/// the next `--resume`.
-fn write_pvd(dir: &Path, every: Option<f64>) -> anyhow::Result<()> {
-    let mut snaps: Vec<(f64, String)> = Vec::new();
-    let entries =
-        std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        // .vtp snapshots, and the legacy .vtk ones of runs before them
-        if !(name.starts_with("particles_") && (name.ends_with(".vtp") || name.ends_with(".vtk"))) {
-            continue;
-        }
-        let Ok(text) = std::fs::read_to_string(e.path()) else {
-            continue;
-        };
-        // the time is on the second line: "roughbed sph t = T s", as an XML
-        // comment in .vtp files
-        let t = text
-            .lines()
-            .nth(1)
-            .map(|l| l.trim_start_matches("<!-- ").trim_end_matches(" -->"))
-            .and_then(|l| l.strip_prefix("roughbed sph t = "))
-            .and_then(|l| l.trim_end_matches(" s").trim().parse::<f64>().ok());
-        if let Some(t) = t {
-            snaps.push((t, name));
-        }
-    }
-    snaps.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
-    let mut x = String::from("<?xml version=\"1.0\"?>\n");
-    if let Some(e) = every.or_else(|| recorded_interval(dir)) {
-        x.push_str(&format!("{PVD_EVERY}{e} s -->\n"));
-    }
-    x.push_str("<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n");
-    for (t, name) in &snaps {
-        x.push_str(&format!(
-            "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{name}\"/>\n"
-        ));
-    }
-    x.push_str("  </Collection>\n</VTKFile>\n");
-    write_file(&dir.join("particles.pvd"), x.as_bytes())
 }
 
 #[cfg(test)]

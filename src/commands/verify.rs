@@ -2,6 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
+use verify::measure::Reference;
+use verify::plan::{Outcome, StudyPlan};
 use verify::report::Report;
 use verify::studies::verify::{VerifyOptions, VerifyOutcome};
 
@@ -60,17 +62,17 @@ pub struct Study {
 }
 
 impl Study {
-    /// The checked case and the study's options (exit 2 on bad input);
+    /// The checked case and the study's options (exit 2 on bad input; the
+    /// SPH settings are warned about with the plan's reference,
+    /// [`plan`]);
     /// `out_dir` is left empty for the caller.
     pub fn options(
         &self,
-        v: Verbosity,
         threads: Option<usize>,
     ) -> anyhow::Result<(physics::Case, VerifyOptions)> {
         let start_scale = self.start_scale.unwrap_or(DEFAULT_START_SCALE);
         super::check_start_scale(start_scale)?;
         let case = self.case.load_for_sph()?;
-        super::warn_sph_settings(&case, v);
         let opts = VerifyOptions {
             quick: self.quick,
             start_scale,
@@ -112,14 +114,32 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     if let Some(path) = args.external.external.clone() {
         return super::external::run(path, &args.external, &args.study, args.out.as_deref(), v);
     }
-    let (case, mut opts) = args.study.options(v, args.threads)?;
+    let t0 = std::time::Instant::now();
+    let (case, mut opts) = args.study.options(args.threads)?;
     let dir = out_dir(args.out.as_deref(), "verify", &case)?;
     opts.out_dir = dir.clone();
+    let (plan, reference) = plan(&case, &opts, v)?;
     let mut bars = SphBars::new(v);
     super::stop_studies_on_signals();
-    let outcome = verify::studies::verify::verify(&case, &opts, &mut |l, p| bars.update(l, p));
+    let outcome = plan.run_and_collect(&reference, &dir, opts.threads, t0, &mut |l, p| {
+        bars.update(l, p)
+    });
     bars.finish();
     super::exit_if_stopped(&dir);
-    let outcome = outcome?;
-    report(&outcome, &dir, v)
+    match outcome? {
+        Outcome::Verify(o) => report(&o, &dir, v),
+        _ => unreachable!("a verify plan"),
+    }
+}
+
+/// The plan of the study and its 1-D reference, with the warnings about
+/// the case's SPH settings (also `roughbed plan verify`).
+pub fn plan(
+    case: &physics::Case,
+    opts: &VerifyOptions,
+    v: Verbosity,
+) -> anyhow::Result<(StudyPlan, Reference)> {
+    let (plan, reference) = verify::studies::verify::plan(case, opts)?;
+    super::warn_sph_settings(case, Some(&reference.steady), v);
+    Ok((plan, reference))
 }

@@ -31,7 +31,8 @@ use physics::{Case, TurbulenceModel};
 use serde_json::Value;
 use verify::measure::Reference;
 use verify::report::closure_label;
-use verify::schedule::{self, RunPlan};
+use verify::run::{Options, Run, Window};
+use verify::schemes::quick_case;
 
 use crate::util::roughbed;
 
@@ -249,23 +250,16 @@ fn quick_verify_default_paper_sps_and_start_independence() {
             .spawn()
             .unwrap(),
     );
-    let case = schedule::quick_case(&Case::paper()).unwrap();
+    let case = quick_case(&Case::paper()).unwrap();
     let high = Reference::new(&case, 1.15, case.sph.t_end).unwrap();
-    let (average_from, t_end) = schedule::timing(&case, &high);
-    let up = schedule::cross_check(
-        &RunPlan {
-            label: "default from 1.15x".into(),
-            case: case.clone(),
-            start_scale: 1.15,
-            average_from,
-            t_end,
-            threads: Some(1),
-            out_dir: None,
-        },
-        &high,
-        &mut quiet,
-    )
-    .unwrap();
+    let window = Window::after_relaxation(&case, &high);
+    let one_thread = Options {
+        threads: Some(1),
+        ..Default::default()
+    };
+    let up = Run::of_study("default from 1.15x", &case, 1.15, window, None)
+        .cross_check(&high, &one_thread, &mut quiet)
+        .unwrap();
     println!("default scheme from 1.15x: {:?}", up.metrics);
     let status = child.0.wait().unwrap();
     let summary: Value =
@@ -291,21 +285,18 @@ fn quick_verify_default_paper_sps_and_start_independence() {
 
 #[test]
 fn verification_fails_when_sph_drag_is_switched_off() {
-    let case = schedule::quick_case(&Case::paper()).unwrap();
+    let case = quick_case(&Case::paper()).unwrap();
     let reference = Reference::new(&case, 1.0, 0.0).unwrap();
     // SPH without bed drag, 1-D with it: the SPH flow accelerates away from
     // the reference. A short run is enough to see it.
     let wrong = case.with_overrides(&["bed.drag_coefficient=0"]).unwrap();
-    let p = RunPlan {
-        label: "no drag".into(),
-        case: wrong,
-        start_scale: 1.0,
+    let window = Window {
         average_from: 2.0,
         t_end: 4.0,
-        threads: None,
-        out_dir: None,
     };
-    let r = schedule::cross_check(&p, &reference, &mut quiet).unwrap();
+    let r = Run::of_study("no drag", &wrong, 1.0, window, None)
+        .cross_check(&reference, &Options::default(), &mut quiet)
+        .unwrap();
     let checks = verify::targets::verify_checks(&case, &r.metrics);
     let reasons = verify::report::reasons(&checks);
     println!("drag off: {:?}; reasons {reasons:?}", r.metrics);

@@ -37,7 +37,7 @@ pub enum HarnessError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] PlotError),
-    /// The worker pool of [`crate::schedule::run_plans`] could not start.
+    /// The worker pool of [`crate::schedule::run_all`] could not start.
     #[error("cannot start the worker pool: {0}")]
     Pool(String),
     /// A run of a plan was missing from the execution order.
@@ -46,7 +46,7 @@ pub enum HarnessError {
     /// A run panicked (a bug; the other runs still finish).
     #[error("SPH run `{0}` panicked")]
     Panicked(String),
-    /// A run was stopped by the stop flag ([`crate::schedule::stop_flag`],
+    /// A run was stopped by the stop flag ([`crate::run::stop_flag`],
     /// a signal): its checkpoint is kept and the study continues from it
     /// when started again.
     #[error("SPH run `{0}` interrupted")]

@@ -2,9 +2,13 @@
 //! model and with the linear shear law (docs/validation.md §1). Plain parts,
 //! in the order one study uses them (docs/architecture.md):
 //!
-//! * [`schedule`] — what runs: schemes, the `--quick` size, the plan of one
-//!   SPH run and its averaging window, the runs ([`schedule::cross_check`],
-//!   [`schedule::run_plans`] side by side) with their files;
+//! * [`run`] — one SPH run ([`run::Run`]: case, label, start, averaging
+//!   window, output directory) and the one path every run takes
+//!   ([`run::Run::execute`]: the start rule, `sph::run`, the run's files,
+//!   the measurement);
+//! * [`schemes`] — the scheme presets and the `--quick` size;
+//! * [`schedule`] — the pool: several runs side by side
+//!   ([`schedule::run_all`]);
 //! * [`measure`] — the metrics of one run ([`measure::measure`]), each
 //!   defined once, with the 1-D reference ([`measure::Reference`]);
 //! * [`targets`] — the one table of gates and targets;
@@ -29,7 +33,9 @@ pub mod metrics;
 pub mod plan;
 pub mod plots;
 pub mod report;
+pub mod run;
 pub mod schedule;
+pub mod schemes;
 pub mod studies;
 pub mod targets;
 

@@ -4,6 +4,7 @@
 //! [`nu_numerical_mid`] are also what `roughbed sph` reports.
 
 use std::borrow::Cow;
+use std::sync::{Arc, Mutex};
 
 use physics::Case;
 use serde::Serialize;
@@ -42,8 +43,9 @@ pub struct RunMetrics {
     #[serde(deserialize_with = "physics::json::nan_f64")]
     pub e_u_transient: f64,
     /// E_u against the 1-D transient of the run's *own* closure from the
-    /// same start (the reference's start profile; for k-ε s × its own
-    /// steady state, `schedule::start_tables`) over the same window:
+    /// same start (the start rule of [`crate::run::start_tables`]: s × the
+    /// reference's steady profile, for k-ε s × its own steady state) over
+    /// the same window:
     /// the verification of the closure's SPH implementation; equal to
     /// `e_u_transient` when the run has the reference's closure
     /// (docs/validation.md §5a).
@@ -88,13 +90,13 @@ pub struct RunMetrics {
     pub bins: usize,
 }
 
-/// One finished SPH run with its metrics.
-#[derive(Debug, Clone, Serialize)]
+/// One finished SPH run with its metrics (also the body of a plan's
+/// result file, [`crate::plan::run_index`]).
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
 pub struct RunResult {
     /// Label.
     pub label: String,
     /// Case used.
-    #[serde(skip)]
     pub case: Case,
     /// Start scale.
     pub start_scale: f64,
@@ -121,13 +123,19 @@ pub struct Reference {
     pub turbulence: physics::case::Turbulence,
     /// The reference case (to follow its spin-up further, [`Reference::spinup_through`]).
     pub case: Case,
+    /// The spin-ups followed further by [`Reference::spinup_through`], by
+    /// end time: solved once for every run measured against the reference
+    /// that ends at that time.
+    followed: Arc<Followed>,
 }
+
+/// The spin-ups of [`Reference::spinup_through`] by end time (s).
+type Followed = Mutex<Vec<(f64, Arc<column::Spinup>)>>;
 
 impl Reference {
     /// Solve the steady column and the spin-up from `start_scale` × steady,
     /// run for at least `t_min` seconds.
     pub fn new(case: &Case, start_scale: f64, t_min: f64) -> Result<Reference, HarnessError> {
-        let steady = column::solve_steady(case)?;
         let spinup = column::spinup(
             case,
             column::Start::Scaled(start_scale),
@@ -138,6 +146,8 @@ impl Reference {
             },
         )?;
         let relaxation_time = spinup.t_steady;
+        // the spin-up's own steady solution: the case's steady state
+        let steady = spinup.steady.clone();
         Ok(Reference {
             steady,
             spinup,
@@ -145,13 +155,14 @@ impl Reference {
             relaxation_time,
             turbulence: case.turbulence.clone(),
             case: case.clone(),
+            followed: Arc::default(),
         })
     }
 
     /// The reference's spin-up through `t_end` (s): the stored one when it
     /// reaches `t_end`, else the same spin-up (same case, start and
     /// tolerance) run at least to `t_end`. The studies solve the reference
-    /// with `t_min` = the case's `sph.t_end` before [`crate::schedule::timing`]
+    /// with `t_min` = the case's `sph.t_end` before [`crate::run::Window::after_relaxation`]
     /// moves the window to end at the relaxation time + the window (16.44 s
     /// for a `--quick` case ending at 14 s); past its last snapshot
     /// [`column::Spinup::profile_at`] holds the last profile, so the window
@@ -162,7 +173,11 @@ impl Reference {
         if last >= t_end * (1.0 - 1e-12) {
             return Ok(Cow::Borrowed(&self.spinup));
         }
-        Ok(Cow::Owned(column::spinup(
+        let lock = || self.followed.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, s)) = lock().iter().find(|(t, _)| *t == t_end) {
+            return Ok(Cow::Owned(column::Spinup::clone(s)));
+        }
+        let followed = Arc::new(column::spinup(
             &self.case,
             column::Start::Scaled(self.start_scale),
             column::SpinupOptions {
@@ -170,7 +185,9 @@ impl Reference {
                 t_min: t_end,
                 ..Default::default()
             },
-        )?))
+        )?);
+        lock().push((t_end, followed.clone()));
+        Ok(Cow::Owned(column::Spinup::clone(&followed)))
     }
 
     pub(crate) fn interpolator(&self) -> Result<Interpolator, HarnessError> {
@@ -309,8 +326,8 @@ pub fn measure(
             t_min: t_end,
             ..Default::default()
         };
-        let own = if case.turbulence.model == physics::TurbulenceModel::KEpsilon {
-            // k-ε starts from s × its own steady state (`schedule::start_tables`)
+        let own = if crate::run::starts_from_own_steady(case, &reference.turbulence) {
+            // the start rule: s × its own steady state (`run::start_tables`)
             column::spinup(case, column::Start::Scaled(s), opts)?
         } else {
             let steady = &reference.steady.profile;
@@ -380,17 +397,8 @@ pub fn measure(
         trend: out.trend,
         steady: out.steady,
         steadiness_judged: {
-            let t: Vec<f64> = out
-                .history
-                .iter()
-                .filter(|h| h.t >= case.sph.average_from)
-                .map(|h| h.t)
-                .collect();
-            let window = match (t.first(), t.last()) {
-                (Some(a), Some(b)) => b - a,
-                _ => 0.0,
-            };
-            t.len() >= 10
+            let (window, samples) = crate::run::files::averaged_window(case, &out.history);
+            samples >= crate::run::files::MIN_WINDOW_SAMPLES
                 && window >= column::min_steadiness_window(case, &reference.steady.summary)
         },
         bins: e_u.bins,
@@ -413,7 +421,8 @@ mod tests {
             .with_overrides(&["sph.particle_spacing=0.004", "sph.t_end=14"])
             .unwrap();
         let reference = Reference::new(&quick, 0.85, quick.sph.t_end).unwrap();
-        let (from, to) = crate::schedule::timing(&quick, &reference);
+        let w = crate::run::Window::after_relaxation(&quick, &reference);
+        let (from, to) = (w.average_from, w.t_end);
         let stored_end = reference.spinup.history.last().unwrap().t;
         assert!(
             stored_end < to - 1.0,

@@ -7,7 +7,7 @@
 //!   that the default scheme's errors decrease. Gates are per resolution:
 //!   `[verify]` gates a run of the case as given (the paper case: d_p =
 //!   2 mm), `[verify.quick]` a `--quick` run (d_p = 4 mm,
-//!   [`crate::schedule::quick_case`] makes them the run's gates). Each
+//!   [`crate::schemes::quick_case`] makes them the run's gates). Each
 //!   regression gate is a measurement at that resolution plus a margin,
 //!   or a stated property that holds at both (the steadiness, the
 //!   whole-column E_u at its target of that resolution).
@@ -335,7 +335,7 @@ mod tests {
         // [verify.quick]: the SPS own-closure error measured 0.29 at 2 mm
         // passes its 2 mm gate and would fail the 4 mm one
         let paper = Case::paper();
-        let quick = crate::schedule::quick_case(&paper).unwrap();
+        let quick = crate::schemes::quick_case(&paper).unwrap();
         assert_eq!(paper.sph.particle_spacing, 0.002);
         assert_eq!(quick.sph.particle_spacing, 0.004);
         assert_eq!(quick.verify.gates, paper.verify.quick);
@@ -361,7 +361,7 @@ mod tests {
         let tight = paper
             .with_overrides(&["verify.quick.e_u_closure=0.1"])
             .unwrap();
-        let q = crate::schedule::quick_case(&tight).unwrap();
+        let q = crate::schemes::quick_case(&tight).unwrap();
         assert_eq!(q.verify.e_u_closure, 0.1);
         assert_eq!(tight.verify.e_u_closure, paper.verify.e_u_closure);
         let err = paper
@@ -373,7 +373,7 @@ mod tests {
 
     #[test]
     fn whole_column_gates_fail_and_targets_only_miss() {
-        let case = crate::schedule::quick_case(&Case::paper()).unwrap();
+        let case = crate::schemes::quick_case(&Case::paper()).unwrap();
         let (g_col, g_max) = (case.verify.e_u_column, case.verify.max_deviation);
         // the whole-column E_u is gated at its 4 mm target (docs/validation.md
         // §1); the largest deviation has a regression gate above its target

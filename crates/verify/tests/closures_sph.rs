@@ -103,17 +103,19 @@ fn sph_sps_follows_the_column_sps_at_cs_0_5_at_4_mm() {
     };
     let (plan, reference) = plan(&case, &opts).unwrap();
     // the SPS run alone (the mixing-length run is verify_quick's)
-    let runs = plan.run_plans(std::path::Path::new("."), None);
-    let sps = runs
+    let sps = plan
+        .runs
         .iter()
         .find(|r| r.case.turbulence.model == physics::TurbulenceModel::Sps)
         .expect("an SPS run");
     assert_eq!(sps.case.turbulence.smagorinsky, 0.5);
-    let sps = verify::schedule::RunPlan {
+    let sps = verify::run::Run {
         out_dir: None,
         ..sps.clone()
     };
-    let r = verify::schedule::cross_check(&sps, &reference, &mut |_, _| {}).unwrap();
+    let r = sps
+        .cross_check(&reference, &Default::default(), &mut |_, _| {})
+        .unwrap();
     let m = &r.metrics;
     assert!(
         m.e_u_closure <= 0.05,

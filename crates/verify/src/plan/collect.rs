@@ -6,6 +6,7 @@ use std::path::Path;
 use super::{load_results, plan_dir, PlanError, Study, StudyPlan};
 use crate::error::HarnessError;
 use crate::measure::{Reference, RunResult};
+use crate::run::Progress;
 use crate::studies::{converge, sweep, verify};
 
 /// The report of a study: the outcome of the study's own function.
@@ -46,15 +47,15 @@ pub fn collect(
             case,
             quick,
             start_scale,
-        } => Outcome::Verify(Box::new(verify::collect(
+        } => Outcome::Verify(Box::new(verify::collect(&verify::Collected {
             case,
-            *quick,
-            *start_scale,
-            dir,
+            quick: *quick,
+            start_scale: *start_scale,
+            out_dir: dir,
             reference,
             runs,
             wall_seconds,
-        )?)),
+        })?)),
         Study::Converge {
             case,
             spacings,
@@ -75,6 +76,25 @@ pub fn collect(
             start_scale: _,
         } => Outcome::Sweep(sweep::collect(case, closures, *sph, dir, reference, runs)?),
     })
+}
+
+impl StudyPlan {
+    /// The whole study in this process: every run side by side
+    /// ([`StudyPlan::run_here`]) against `reference` (the one the plan was
+    /// made with), then [`collect`] into `dir`; the report's wall time is
+    /// counted from `started`.
+    pub fn run_and_collect(
+        &self,
+        reference: &Reference,
+        dir: &Path,
+        threads: Option<usize>,
+        started: std::time::Instant,
+        progress: &mut Progress,
+    ) -> Result<Outcome, HarnessError> {
+        let runs = self.run_here(reference, dir, threads, progress)?;
+        let wall_seconds = started.elapsed().as_secs_f64();
+        collect(self, dir, reference, &runs, Some(wall_seconds))
+    }
 }
 
 /// Collect a plan file whose runs went separately ([`run_index`](super::run_index)): load

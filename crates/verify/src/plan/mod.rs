@@ -1,8 +1,8 @@
 //! Study plans (docs/usage.md §3.2): every study is plan → runs → collect.
-//! The plan ([`StudyPlan`]) holds the independent SPH runs, each with its
-//! fully resolved case, label, start scale, averaging window and output
-//! directory, and everything [`collect`] needs to make the study's report.
-//! In one process the runs go through [`crate::schedule::run_plans`]; for a
+//! The plan ([`StudyPlan`]) holds the independent SPH runs as they are
+//! ([`Run`]: fully resolved case, label, start, averaging window and output
+//! directory), and everything [`collect`] needs to make the study's report.
+//! In one process the runs go through [`crate::schedule::run_all`]; for a
 //! batch system the plan is a file (`plan.json`), each run is one process
 //! ([`run_index`], e.g. one task of a job array) writing its result next to
 //! the plan, and [`load_results`] + [`collect`] make the same report as the
@@ -28,7 +28,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HarnessError;
 use crate::measure::{Reference, RunResult};
-use crate::schedule::{run_plans, Progress, RunPlan};
+use crate::run::{Progress, Run};
+use crate::schedule::run_all;
 
 mod collect;
 mod error;
@@ -41,31 +42,13 @@ pub use results::{load_results, plan_dir, result_path, run_index};
 
 /// Format version of plan and result files; a file of another version is
 /// refused (a different program may plan or run differently).
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 
 /// Version of the program that writes plan and result files.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// Directory of the result files, inside the plan's directory.
 pub const RESULTS_DIR: &str = "results";
-
-/// One independent SPH run of a plan.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct PlannedRun {
-    /// Label ("mixing length (default scheme)", "default d_p=0.004", ...).
-    pub label: String,
-    /// The fully resolved case of this run (scheme and closure overrides applied).
-    pub case: Case,
-    /// Start: `start_scale` × the 1-D profile of the reference case.
-    pub start_scale: f64,
-    /// Averaging starts here (s).
-    pub average_from: f64,
-    /// End time (s).
-    pub t_end: f64,
-    /// Directory of the run's files, relative to the plan's directory
-    /// (None = no files besides the result).
-    pub out_dir: Option<String>,
-}
 
 /// How to make the 1-D reference every run is measured against
 /// ([`Reference::new`]); each process solves it again (deterministic, and
@@ -155,8 +138,9 @@ pub struct StudyPlan {
     pub study: Study,
     /// The 1-D reference.
     pub reference: ReferenceSpec,
-    /// The runs, in plan order (the order of the report).
-    pub runs: Vec<PlannedRun>,
+    /// The runs, in plan order (the order of the report); their
+    /// directories relative to the plan's directory.
+    pub runs: Vec<Run>,
     /// Execution order of the runs in one process: the slowest first, so
     /// that the workers finish together.
     pub order: Vec<usize>,
@@ -173,7 +157,7 @@ impl StudyPlan {
     pub fn new(
         study: Study,
         reference: ReferenceSpec,
-        runs: Vec<PlannedRun>,
+        runs: Vec<Run>,
         order: Vec<usize>,
     ) -> StudyPlan {
         StudyPlan {
@@ -186,24 +170,13 @@ impl StudyPlan {
         }
     }
 
-    /// The runs as [`RunPlan`]s, their directories under `dir`.
-    pub fn run_plans(&self, dir: &Path, threads: Option<usize>) -> Vec<RunPlan> {
-        self.runs
-            .iter()
-            .map(|r| RunPlan {
-                label: r.label.clone(),
-                case: r.case.clone(),
-                start_scale: r.start_scale,
-                average_from: r.average_from,
-                t_end: r.t_end,
-                threads,
-                out_dir: r.out_dir.as_ref().map(|d| dir.join(d)),
-            })
-            .collect()
+    /// The runs with their directories under `dir` ([`Run::in_dir`]).
+    pub fn runs_in(&self, dir: &Path) -> Vec<Run> {
+        self.runs.iter().map(|r| r.in_dir(dir)).collect()
     }
 
     /// Every run of the plan on this machine, side by side on a pool of
-    /// `threads` ([`run_plans`]), results in plan order.
+    /// `threads` ([`run_all`]), results in plan order.
     pub fn run_here(
         &self,
         reference: &Reference,
@@ -211,8 +184,8 @@ impl StudyPlan {
         threads: Option<usize>,
         progress: &mut Progress,
     ) -> Result<Vec<RunResult>, HarnessError> {
-        run_plans(
-            &self.run_plans(dir, threads),
+        run_all(
+            &self.runs_in(dir),
             &self.order,
             reference,
             threads,

@@ -6,10 +6,9 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{read, write, PlanError, StudyPlan, FORMAT, RESULTS_DIR, VERSION};
-use physics::Case;
 
-use crate::measure::{RunMetrics, RunResult};
-use crate::schedule::{cross_check, Progress};
+use crate::measure::RunResult;
+use crate::run::{Options, Progress};
 
 /// The directory of a plan file: where its runs and results go.
 pub fn plan_dir(plan_file: &Path) -> PathBuf {
@@ -24,7 +23,7 @@ pub fn result_path(dir: &Path, index: usize) -> PathBuf {
     dir.join(RESULTS_DIR).join(format!("run-{index}.json"))
 }
 
-/// The result file of one run.
+/// The result file of one run: which plan and run it is of, and the result.
 #[derive(Debug, Serialize, Deserialize)]
 pub(super) struct RunRecord {
     pub(super) format: u32,
@@ -32,25 +31,7 @@ pub(super) struct RunRecord {
     /// [`plan_hash`](super::plan_hash) of the plan file the run was made from.
     pub(super) plan_hash: String,
     pub(super) index: usize,
-    pub(super) label: String,
-    pub(super) case: Case,
-    pub(super) start_scale: f64,
-    pub(super) average_from: f64,
-    pub(super) metrics: RunMetrics,
-    pub(super) output: sph::RunOutput,
-}
-
-impl RunRecord {
-    fn into_result(self) -> RunResult {
-        RunResult {
-            label: self.label,
-            case: self.case,
-            start_scale: self.start_scale,
-            average_from: self.average_from,
-            output: self.output,
-            metrics: self.metrics,
-        }
-    }
+    pub(super) result: RunResult,
 }
 
 /// Run `index` of `plan` (its directory `dir`, `hash` the [`plan_hash`](super::plan_hash) of
@@ -75,19 +56,19 @@ pub fn run_index(
         });
     }
     let reference = plan.reference.solve()?;
-    let run = &plan.run_plans(dir, threads)[index];
-    let result = cross_check(run, &reference, progress)?;
+    let opts = Options {
+        threads,
+        ..Default::default()
+    };
+    let result = plan.runs[index]
+        .in_dir(dir)
+        .cross_check(&reference, &opts, progress)?;
     let record = RunRecord {
         format: FORMAT,
         roughbed_version: VERSION.to_string(),
         plan_hash: hash.to_string(),
         index,
-        label: result.label.clone(),
-        case: result.case.clone(),
-        start_scale: result.start_scale,
-        average_from: result.average_from,
-        metrics: result.metrics.clone(),
-        output: result.output.clone(),
+        result,
     };
     let text = serde_json::to_string(&record).expect("a result always serialises");
     // the result must read back as it is: NaN is stored as null, an
@@ -96,9 +77,9 @@ pub fn run_index(
         path: result_path(dir, index).display().to_string(),
         message: format!("does not read back: {e}"),
     })?;
-    let same = back.case == record.case
-        && format!("{:?}", (&back.metrics, &back.output))
-            == format!("{:?}", (&record.metrics, &record.output));
+    let (a, b) = (&back.result, &record.result);
+    let same = a.case == b.case
+        && format!("{:?}", (&a.metrics, &a.output)) == format!("{:?}", (&b.metrics, &b.output));
     if !same {
         return Err(PlanError::Result {
             path: result_path(dir, index).display().to_string(),
@@ -107,7 +88,7 @@ pub fn run_index(
         });
     }
     write(&result_path(dir, index), &text)?;
-    Ok(result)
+    Ok(record.result)
 }
 
 /// The results of every run of `plan` from `dir` ([`run_index`]), in plan
@@ -148,7 +129,7 @@ pub fn load_results(plan: &StudyPlan, hash: &str, dir: &Path) -> Result<Vec<RunR
             what: "result",
             message: e.to_string(),
         })?;
-        if record.plan_hash != hash || record.index != i || record.label != planned.label {
+        if record.plan_hash != hash || record.index != i || record.result.label != planned.label {
             return Err(PlanError::Result {
                 path: p,
                 message: format!(
@@ -157,7 +138,7 @@ pub fn load_results(plan: &StudyPlan, hash: &str, dir: &Path) -> Result<Vec<RunR
                 ),
             });
         }
-        out.push(record.into_result());
+        out.push(record.result);
     }
     Ok(out)
 }

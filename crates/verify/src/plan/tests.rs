@@ -27,7 +27,8 @@ fn plan_round_trips_and_refuses_other_formats_and_indices() {
     assert_eq!(back.runs[1].case, plan.runs[1].case);
     assert_eq!(serde_json::to_string_pretty(&back).unwrap(), text);
 
-    let other = text.replacen("\"format\": 1", "\"format\": 7", 1);
+    let other = text.replacen(&format!("\"format\": {FORMAT}"), "\"format\": 7", 1);
+    assert_ne!(other, text);
     let e = StudyPlan::from_json(&other, Path::new("p.json")).unwrap_err();
     assert!(matches!(e, PlanError::Version { found: 7, .. }), "{e}");
     assert!(e.to_string().contains("format 7"), "{e}");
@@ -105,26 +106,30 @@ fn a_result_with_nan_reads_back_bit_exactly() {
         roughbed_version: VERSION.into(),
         plan_hash: "h".into(),
         index: 0,
-        label: "l".into(),
-        case: Case::bundled("laminar", &[]).unwrap().unwrap(),
-        start_scale: 1.0,
-        average_from: x,
-        metrics,
-        output,
+        result: crate::measure::RunResult {
+            label: "l".into(),
+            case: Case::bundled("laminar", &[]).unwrap().unwrap(),
+            start_scale: 1.0,
+            average_from: x,
+            metrics,
+            output,
+        },
     };
     let text = serde_json::to_string(&record).unwrap();
     let back: RunRecord = serde_json::from_str(&text).unwrap();
+    let (b, r) = (&back.result, &record.result);
     assert_eq!(
-        format!("{:?}", (&back.metrics, &back.output)),
-        format!("{:?}", (&record.metrics, &record.output))
+        format!("{:?}", (&b.metrics, &b.output)),
+        format!("{:?}", (&r.metrics, &r.output))
     );
-    assert_eq!(back.output.history[0].t.to_bits(), x.to_bits());
-    assert_eq!(back.output.profile.u[1].to_bits(), (-2.5e-300f64).to_bits());
-    assert_eq!(back.case, record.case);
+    assert_eq!(b.output.history[0].t.to_bits(), x.to_bits());
+    assert_eq!(b.output.profile.u[1].to_bits(), (-2.5e-300f64).to_bits());
+    assert_eq!(b.average_from.to_bits(), x.to_bits());
+    assert_eq!(b.case, r.case);
     // an infinite value comes back as NaN: not exact, refused by run_index
     let mut inf = record;
-    inf.output.q_mean = f64::INFINITY;
+    inf.result.output.q_mean = f64::INFINITY;
     let text = serde_json::to_string(&inf).unwrap();
     let back: RunRecord = serde_json::from_str(&text).unwrap();
-    assert!(back.output.q_mean.is_nan());
+    assert!(back.result.output.q_mean.is_nan());
 }

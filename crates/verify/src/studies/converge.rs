@@ -12,10 +12,11 @@ use serde::Serialize;
 use crate::error::{write, HarnessError};
 use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
-use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
+use crate::plan::{ReferenceSpec, Study, StudyPlan};
 use crate::plots::{self, ConvergencePlot, ConvergenceSeries};
 use crate::report::{markdown_table, Check, Report};
-use crate::schedule::{timing, Progress, Scheme};
+use crate::run::{Progress, Run, Window};
+use crate::schemes::Scheme;
 use crate::targets::{converge_checks, CostRow};
 
 /// One row of a refinement study.
@@ -66,7 +67,7 @@ impl ConvergeOutcome {
 
 /// Refinement study: run every scheme at every spacing, write report.md,
 /// summary.json and convergence.svg into `out_dir` (and one directory of
-/// run files per row). The study is [`plan`] → [`run_plans`] →
+/// run files per row). The study is [`plan`] → [`crate::schedule::run_all`] →
 /// [`collect`], the path `roughbed plan converge` takes through separate
 /// processes ([`crate::plan`]).
 pub fn converge(
@@ -99,21 +100,20 @@ pub fn plan(
         t_min: case.sph.t_end,
     };
     let reference = spec.solve()?;
-    let (average_from, t_end) = timing(case, &reference);
+    let window = Window::after_relaxation(case, &reference);
     let mut runs = Vec::new();
     for scheme in schemes {
         for &dp in spacings {
             let mut sets: Vec<String> = scheme.overrides.clone();
             sets.push(format!("sph.particle_spacing={dp}"));
             let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
-            runs.push(PlannedRun {
-                label: format!("{} d_p={dp}", scheme.label),
-                case: case.with_overrides(&refs)?,
+            runs.push(Run::of_study(
+                format!("{} d_p={dp}", scheme.label),
+                &case.with_overrides(&refs)?,
                 start_scale,
-                average_from,
-                t_end,
-                out_dir: Some(format!("{}-{}", scheme.label, dp * 1000.0)),
-            });
+                window,
+                Some(&format!("{}-{}", scheme.label, dp * 1000.0)),
+            ));
         }
     }
     // finest spacing first: the runs differ in cost by ~8x per halving

@@ -15,10 +15,10 @@ use crate::error::{metric, write, HarnessError};
 use crate::figures::{velocity_ratio_svg, Levels, ProfileFigure};
 use crate::measure::{Reference, RunMetrics, RunResult};
 use crate::metrics;
-use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
+use crate::plan::{ReferenceSpec, Study, StudyPlan};
 use crate::plots::ProfileSeries;
 use crate::report::{markdown_table, Report};
-use crate::schedule::{timing, Progress};
+use crate::run::{Progress, Run, Window};
 
 /// Shift of the default mixing-length variants from the case's z_m (m):
 /// `roughbed sweep` without `--zero-references` adds z_m ± 2 mm
@@ -158,7 +158,7 @@ pub fn plan(
         t_min: ml.sph.t_end,
     };
     let reference = spec.solve()?;
-    let (average_from, t_end) = timing(&ml, &reference);
+    let window = Window::after_relaxation(&ml, &reference);
     let ml_label = |zm: f64| format!("mixing length z_m = {} m", fmt_num(zm));
     let mut closures: Vec<(String, Case)> =
         vec![(ml_label(ml.turbulence.zero_reference), ml.clone())];
@@ -180,17 +180,10 @@ pub fn plan(
             case.with_overrides(&[&format!("turbulence.model={model}")])?,
         ));
     }
-    let runs: Vec<PlannedRun> = if sph_runs {
+    let runs: Vec<Run> = if sph_runs {
         closures
             .iter()
-            .map(|(label, c)| PlannedRun {
-                label: label.clone(),
-                case: c.clone(),
-                start_scale,
-                average_from,
-                t_end,
-                out_dir: None,
-            })
+            .map(|(label, c)| Run::of_study(label.clone(), c, start_scale, window, None))
             .collect()
     } else {
         Vec::new()
@@ -401,7 +394,7 @@ pub fn profiles_figure(case: &Case, rows: &[SweepRow]) -> ProfileFigure {
 }
 
 /// Closure benchmarking with its report: writes report.md, summary.json
-/// and the figure into `out_dir`. The study is [`plan`] → [`run_plans`] →
+/// and the figure into `out_dir`. The study is [`plan`] → [`crate::schedule::run_all`] →
 /// [`collect`], the path `roughbed plan sweep` takes through separate
 /// processes ([`crate::plan`]).
 pub fn sweep(

@@ -12,9 +12,10 @@ use physics::Case;
 use crate::error::{write, HarnessError};
 use crate::figures::write_figures;
 use crate::measure::{Reference, RunResult};
-use crate::plan::{PlannedRun, ReferenceSpec, Study, StudyPlan};
+use crate::plan::{Outcome, ReferenceSpec, Study, StudyPlan};
 use crate::report::Report;
-use crate::schedule::{quick_case, timing, Progress, PAPER_SCHEME};
+use crate::run::{Progress, Run, Window};
+use crate::schemes::{quick_case, PAPER_SCHEME};
 use crate::targets::verify_checks;
 
 /// Options of [`verify`].
@@ -59,7 +60,7 @@ impl VerifyOutcome {
 /// The main job (docs/validation.md §1, docs/usage.md §3): 1-D reference, SPH with the mixing-length
 /// closure (default scheme), the paper's plain scheme, and SPS, all for
 /// the same physical time; report and figures in `opts.out_dir`. The
-/// study is [`plan`] → [`run_plans`] → [`collect`], the path
+/// study is [`plan`] → [`crate::schedule::run_all`] → [`collect`], the path
 /// `roughbed plan verify` takes through separate processes
 /// ([`crate::plan`]).
 pub fn verify(
@@ -69,20 +70,10 @@ pub fn verify(
 ) -> Result<VerifyOutcome, HarnessError> {
     let t0 = Instant::now();
     let (plan, reference) = plan(case, opts)?;
-    let Study::Verify { case, .. } = &plan.study else {
-        unreachable!("plan() makes a verify plan")
-    };
-    let runs = plan.run_here(&reference, &opts.out_dir, opts.threads, progress)?;
-    let wall_seconds = t0.elapsed().as_secs_f64();
-    collect(
-        case,
-        opts.quick,
-        opts.start_scale,
-        &opts.out_dir,
-        &reference,
-        &runs,
-        Some(wall_seconds),
-    )
+    match plan.run_and_collect(&reference, &opts.out_dir, opts.threads, t0, progress)? {
+        Outcome::Verify(o) => Ok(*o),
+        _ => unreachable!("plan() makes a verify plan"),
+    }
 }
 
 /// The plan of [`verify`] (`opts.out_dir` and `opts.threads` are not
@@ -100,32 +91,30 @@ pub fn plan(case: &Case, opts: &VerifyOptions) -> Result<(StudyPlan, Reference),
         t_min: case.sph.t_end,
     };
     let reference = spec.solve()?;
-    let (average_from, t_end) = timing(&case, &reference);
+    let window = Window::after_relaxation(&case, &reference);
     // the case's own closure names its runs (a k-ε or laminar case too)
     let closure = crate::report::closure_label(case.turbulence.model);
-    let mut runs = vec![PlannedRun {
-        label: format!("{closure} (default scheme)"),
-        case: case.clone(),
-        start_scale: opts.start_scale,
-        average_from,
-        t_end,
-        out_dir: Some("sph-default".into()),
-    }];
+    let run = |label: String, case: &Case, dir: &str| {
+        Run::of_study(label, case, opts.start_scale, window, Some(dir))
+    };
+    let mut runs = vec![run(
+        format!("{closure} (default scheme)"),
+        &case,
+        "sph-default",
+    )];
     if opts.paper {
-        runs.push(PlannedRun {
-            label: format!("{closure} (paper scheme)"),
-            case: case.with_overrides(PAPER_SCHEME)?,
-            out_dir: Some("sph-paper".into()),
-            ..runs[0].clone()
-        });
+        runs.push(run(
+            format!("{closure} (paper scheme)"),
+            &case.with_overrides(PAPER_SCHEME)?,
+            "sph-paper",
+        ));
     }
     if opts.sps {
-        runs.push(PlannedRun {
-            label: "SPS-Smagorinsky (default scheme)".into(),
-            case: case.with_overrides(&["turbulence.model=sps"])?,
-            out_dir: Some("sph-sps".into()),
-            ..runs[0].clone()
-        });
+        runs.push(run(
+            "SPS-Smagorinsky (default scheme)".into(),
+            &case.with_overrides(&["turbulence.model=sps"])?,
+            "sph-sps",
+        ));
     }
     // the SPS run is the slowest, the paper scheme the fastest: start the
     // SPS run first so that the workers finish together
@@ -142,19 +131,38 @@ pub fn plan(case: &Case, opts: &VerifyOptions) -> Result<(StudyPlan, Reference),
     Ok((StudyPlan::new(study, spec, runs, order), reference))
 }
 
-/// The report of [`verify`] from its runs (default scheme first): writes
-/// report.md, summary.json and the figures into `out_dir`. `wall_seconds`
-/// is the wall time of an in-process study, `None` when the runs went
-/// separately (the report then gives the sum of their wall times).
-pub fn collect(
-    case: &Case,
-    quick: bool,
-    start_scale: f64,
-    out_dir: &Path,
-    reference: &Reference,
-    runs: &[RunResult],
-    wall_seconds: Option<f64>,
-) -> Result<VerifyOutcome, HarnessError> {
+/// What the report of [`verify`] is made from.
+#[derive(Debug, Clone, Copy)]
+pub struct Collected<'a> {
+    /// The case as run (`--quick` applied).
+    pub case: &'a Case,
+    /// `--quick`.
+    pub quick: bool,
+    /// Start scale of the runs.
+    pub start_scale: f64,
+    /// Where the report goes.
+    pub out_dir: &'a Path,
+    /// The 1-D reference.
+    pub reference: &'a Reference,
+    /// The runs, default scheme first.
+    pub runs: &'a [RunResult],
+    /// Wall time of an in-process study (s); `None` when the runs went
+    /// separately (the report then gives the sum of their wall times).
+    pub wall_seconds: Option<f64>,
+}
+
+/// The report of [`verify`] from its runs: writes report.md, summary.json
+/// and the figures into `out_dir`.
+pub fn collect(c: &Collected) -> Result<VerifyOutcome, HarnessError> {
+    let Collected {
+        case,
+        start_scale,
+        out_dir,
+        reference,
+        runs,
+        wall_seconds,
+        ..
+    } = *c;
     if runs.is_empty() {
         return Err(HarnessError::NoRuns("verify"));
     }
@@ -165,15 +173,7 @@ pub fn collect(
             "wall time (sum of the runs, run separately)",
         ),
     };
-    let report = build_report(
-        case,
-        quick,
-        start_scale,
-        out_dir,
-        reference,
-        runs,
-        (wall_label, wall_seconds),
-    )?;
+    let report = build_report(c, (wall_label, wall_seconds))?;
     report
         .write(&out_dir.join("report.md"))
         .map_err(|source| HarnessError::Io {
@@ -223,14 +223,18 @@ fn sci(v: f64) -> String {
 }
 
 fn build_report(
-    case: &Case,
-    quick: bool,
-    start_scale: f64,
-    out_dir: &Path,
-    reference: &Reference,
-    runs: &[RunResult],
+    c: &Collected,
     (wall_label, wall_seconds): (&str, f64),
 ) -> Result<Report, HarnessError> {
+    let Collected {
+        case,
+        quick,
+        start_scale,
+        out_dir,
+        reference,
+        runs,
+        ..
+    } = *c;
     let s = &reference.steady.summary;
     let mut r = Report::new(format!("roughbed verify — {}", case.name));
     let first = &runs[0];
