@@ -240,7 +240,15 @@ fn bad_plans_indices_and_missing_results_are_refused() {
     );
     let old = root.join("old").join("plan.json");
     std::fs::create_dir_all(old.parent().unwrap()).unwrap();
-    std::fs::write(&old, text.replacen("\"format\": 1", "\"format\": 99", 1)).unwrap();
+    std::fs::write(
+        &old,
+        text.replacen(
+            &format!("\"format\": {}", verify::plan::FORMAT),
+            "\"format\": 99",
+            1,
+        ),
+    )
+    .unwrap();
     fails(
         &["run-plan", old.to_str().unwrap(), "--index", "0"],
         2,
@@ -249,8 +257,7 @@ fn bad_plans_indices_and_missing_results_are_refused() {
     // a result file that is not one is named
     let results = root.join("results");
     std::fs::create_dir_all(&results).unwrap();
-    let bogus =
-        serde_json::json!({"format": 1, "roughbed_version": env!("CARGO_PKG_VERSION"), "index": 0});
+    let bogus = serde_json::json!({"format": verify::plan::FORMAT, "roughbed_version": env!("CARGO_PKG_VERSION"), "index": 0});
     std::fs::write(results.join("run-0.json"), bogus.to_string()).unwrap();
     std::fs::write(results.join("run-1.json"), "{}").unwrap();
     fails(
