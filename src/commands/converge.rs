@@ -2,12 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use verify::measure::Reference;
-use verify::plan::{Outcome, StudyPlan};
+use verify::plan::Outcome;
 use verify::schemes::Scheme;
 use verify::studies::converge::ConvergeOutcome;
 
-use super::progress::SphBars;
 use super::{out_dir, CaseArgs, InputError, Verbosity};
 
 #[derive(Debug, clap::Args)]
@@ -53,7 +51,8 @@ pub struct Study {
 
 impl Study {
     /// The checked case and schemes (exit 2 on bad input; the SPH
-    /// settings are warned about with the plan's reference, [`plan`]).
+    /// settings are warned about with the plan's reference,
+    /// [`super::warned`]).
     pub fn options(&self) -> anyhow::Result<(physics::Case, Vec<Scheme>)> {
         super::check_start_scale(self.start_scale)?;
         let case = self.case.load_for_sph()?;
@@ -110,31 +109,12 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
     let (case, schemes) = args.study.options()?;
     let dir = out_dir(args.out.as_deref(), "converge", &case)?;
-    let (plan, reference) = plan(&case, &args.study, &schemes, v)?;
-    let mut bars = SphBars::new(v);
-    super::stop_studies_on_signals();
     let t0 = std::time::Instant::now();
-    let outcome = plan.run_and_collect(&reference, &dir, args.threads, t0, &mut |l, p| {
-        bars.update(l, p)
-    });
-    bars.finish();
-    super::exit_if_stopped(&dir);
-    match outcome? {
+    let s = &args.study;
+    let planned = verify::studies::converge::plan(&case, &s.spacings, &schemes, s.start_scale)?;
+    let (plan, reference) = super::warned(&case, planned, v);
+    match super::run_study(&plan, &reference, &dir, args.threads, t0, v)? {
         Outcome::Converge(o) => report(&o, &dir, v),
         _ => unreachable!("a converge plan"),
     }
-}
-
-/// The plan of the study and its 1-D reference, with the warnings about
-/// the case's SPH settings (also `roughbed plan converge`).
-pub fn plan(
-    case: &physics::Case,
-    study: &Study,
-    schemes: &[Scheme],
-    v: Verbosity,
-) -> anyhow::Result<(StudyPlan, Reference)> {
-    let (plan, reference) =
-        verify::studies::converge::plan(case, &study.spacings, schemes, study.start_scale)?;
-    super::warn_sph_settings(case, Some(&reference.steady), v);
-    Ok((plan, reference))
 }

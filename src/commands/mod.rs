@@ -95,6 +95,39 @@ pub fn stop_studies_on_signals() {
     }
 }
 
+/// A study's plan and 1-D reference, after the warnings about the case's
+/// SPH settings ([`warn_sph_settings`] with the reference's steady state).
+pub fn warned(
+    case: &Case,
+    planned: (::verify::plan::StudyPlan, ::verify::measure::Reference),
+    v: Verbosity,
+) -> (::verify::plan::StudyPlan, ::verify::measure::Reference) {
+    warn_sph_settings(case, Some(&planned.1.steady), v);
+    planned
+}
+
+/// A planned study in this process with progress bars: its runs side by
+/// side on `threads` (`StudyPlan::run_and_collect`, the report's wall time
+/// from `started`), stopped cleanly by SIGINT/SIGTERM
+/// ([`stop_studies_on_signals`], [`exit_if_stopped`]).
+pub fn run_study(
+    plan: &::verify::plan::StudyPlan,
+    reference: &::verify::measure::Reference,
+    dir: &Path,
+    threads: Option<usize>,
+    started: std::time::Instant,
+    v: Verbosity,
+) -> anyhow::Result<::verify::plan::Outcome> {
+    let mut bars = progress::SphBars::new(v);
+    stop_studies_on_signals();
+    let outcome = plan.run_and_collect(reference, dir, threads, started, &mut |l, p| {
+        bars.update(l, p)
+    });
+    bars.finish();
+    exit_if_stopped(dir);
+    Ok(outcome?)
+}
+
 /// After a study: when a signal stopped it, say where the checkpoints are
 /// and which command continues the study (the same command: its runs
 /// resume from their checkpoints), and exit 128 + the signal (130 for

@@ -91,11 +91,15 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let plan = match &args.study {
         StudyCmd::Verify(a) => {
             let (case, opts) = a.study.options(None)?;
-            verify::plan(&case, &opts, v)?.0
+            let planned = ::verify::studies::verify::plan(&case, &opts)?;
+            super::warned(&case, planned, v).0
         }
         StudyCmd::Converge(a) => {
             let (case, schemes) = a.study.options()?;
-            converge::plan(&case, &a.study, &schemes, v)?.0
+            let s = &a.study;
+            let planned =
+                ::verify::studies::converge::plan(&case, &s.spacings, &schemes, s.start_scale)?;
+            super::warned(&case, planned, v).0
         }
         StudyCmd::Sweep(a) => {
             let (case, parameters) = a.study.options()?;

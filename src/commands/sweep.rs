@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
+use verify::plan::Outcome;
 use verify::studies::sweep::{self, Parameters, SweepOutcome};
 
-use super::progress::SphBars;
 use super::{out_dir, CaseArgs, InputError, Verbosity};
 
 #[derive(Debug, clap::Args)]
@@ -110,19 +110,11 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     super::check_threads(args.threads)?;
     let (case, parameters) = args.study.options()?;
     let dir = out_dir(args.out.as_deref(), "sweep", &case)?;
-    let mut bars = SphBars::new(v);
-    super::stop_studies_on_signals();
-    let outcome = sweep::sweep(
-        &case,
-        &parameters,
-        args.study.sph,
-        args.study.start_scale,
-        &dir,
-        args.threads,
-        &mut |l, p| bars.update(l, p),
-    );
-    bars.finish();
-    super::exit_if_stopped(&dir);
-    let outcome = outcome?;
-    report(&outcome, args.json, v)
+    let t0 = std::time::Instant::now();
+    let s = &args.study;
+    let (plan, reference) = sweep::plan(&case, &parameters, s.sph, s.start_scale)?;
+    match super::run_study(&plan, &reference, &dir, args.threads, t0, v)? {
+        Outcome::Sweep(o) => report(&o, args.json, v),
+        _ => unreachable!("a sweep plan"),
+    }
 }

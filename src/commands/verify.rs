@@ -2,12 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use verify::measure::Reference;
-use verify::plan::{Outcome, StudyPlan};
+use verify::plan::Outcome;
 use verify::report::Report;
 use verify::studies::verify::{VerifyOptions, VerifyOutcome};
 
-use super::progress::SphBars;
 use super::{out_dir, CaseArgs, Verbosity};
 
 #[derive(Debug, clap::Args)]
@@ -64,7 +62,7 @@ pub struct Study {
 impl Study {
     /// The checked case and the study's options (exit 2 on bad input; the
     /// SPH settings are warned about with the plan's reference,
-    /// [`plan`]);
+    /// [`super::warned`]);
     /// `out_dir` is left empty for the caller.
     pub fn options(
         &self,
@@ -118,28 +116,10 @@ pub fn run(args: Args, v: Verbosity) -> anyhow::Result<()> {
     let (case, mut opts) = args.study.options(args.threads)?;
     let dir = out_dir(args.out.as_deref(), "verify", &case)?;
     opts.out_dir = dir.clone();
-    let (plan, reference) = plan(&case, &opts, v)?;
-    let mut bars = SphBars::new(v);
-    super::stop_studies_on_signals();
-    let outcome = plan.run_and_collect(&reference, &dir, opts.threads, t0, &mut |l, p| {
-        bars.update(l, p)
-    });
-    bars.finish();
-    super::exit_if_stopped(&dir);
-    match outcome? {
+    let planned = verify::studies::verify::plan(&case, &opts)?;
+    let (plan, reference) = super::warned(&case, planned, v);
+    match super::run_study(&plan, &reference, &dir, opts.threads, t0, v)? {
         Outcome::Verify(o) => report(&o, &dir, v),
         _ => unreachable!("a verify plan"),
     }
-}
-
-/// The plan of the study and its 1-D reference, with the warnings about
-/// the case's SPH settings (also `roughbed plan verify`).
-pub fn plan(
-    case: &physics::Case,
-    opts: &VerifyOptions,
-    v: Verbosity,
-) -> anyhow::Result<(StudyPlan, Reference)> {
-    let (plan, reference) = verify::studies::verify::plan(case, opts)?;
-    super::warn_sph_settings(case, Some(&reference.steady), v);
-    Ok((plan, reference))
 }
