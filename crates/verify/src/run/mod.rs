@@ -28,7 +28,8 @@ pub use files::Standalone;
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Start {
-    /// At rest (or as the case's `sph.init` says without a table: rest).
+    /// At rest: no start table (`sph::run` refuses a fresh start of a case
+    /// with `sph.init = column` without one; a resumed run needs none).
     Rest,
     /// `scale` × a steady 1-D state, by the one start rule
     /// ([`start_tables`]).
@@ -408,4 +409,60 @@ fn create_dir(dir: &Path) -> Result<(), HarnessError> {
         path: dir.display().to_string(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The start rule: u s at the 1-D nodes, or at n + 1 heights from the
+    /// bed level to the surface; k s² and ε s³ for k-ε, from the run's own
+    /// steady state when the reference is another closure.
+    #[test]
+    fn the_start_rule_scales_u_k_and_epsilon() {
+        let ml = Case::paper();
+        let steady = column::solve_steady(&ml).unwrap();
+        let (u, k_eps) = start_tables(&ml, &steady, &ml.turbulence, 0.5, None).unwrap();
+        assert!(k_eps.is_none());
+        assert_eq!(u.len(), steady.profile.z.len());
+        for (&(z, v), (&zn, &un)) in u.iter().zip(steady.profile.z.iter().zip(&steady.profile.u)) {
+            assert_eq!((z, v), (zn, 0.5 * un));
+        }
+        let (u, _) = start_tables(&ml, &steady, &ml.turbulence, 0.5, Some(4)).unwrap();
+        assert_eq!(u.len(), 5);
+        assert_eq!(u[0].0, ml.bed.level);
+        assert!((u[4].0 - (ml.bed.level + ml.column_height())).abs() < 1e-15);
+
+        let keps = ml.with_overrides(&["turbulence.model=k-epsilon"]).unwrap();
+        assert!(starts_from_own_steady(&keps, &ml.turbulence));
+        assert!(!starts_from_own_steady(&keps, &keps.turbulence));
+        let own = column::solve_steady(&keps).unwrap();
+        let (u, k_eps) = start_tables(&keps, &steady, &ml.turbulence, 0.5, None).unwrap();
+        let t = own.turbulence.as_ref().unwrap();
+        let k_eps = k_eps.unwrap();
+        assert_eq!(u[3].1, 0.5 * own.profile.u[3]);
+        assert_eq!(k_eps[2], (t.z[2], 0.25 * t.k[2], 0.125 * t.epsilon[2]));
+    }
+
+    /// A study run carries its window and start in its case, and reads back
+    /// from JSON as it was written (a plan stores it so).
+    #[test]
+    fn a_study_run_round_trips_through_json() {
+        let case = Case::bundled("laminar", &[]).unwrap().unwrap();
+        let window = Window {
+            average_from: 0.1,
+            t_end: 0.3,
+        };
+        let run = Run::of_study("l", &case, 0.85, window, Some("sph-l"));
+        assert_eq!(run.case.sph.t_end, 0.3);
+        assert_eq!(run.case.sph.init, physics::Init::Column);
+        assert_eq!(run.start.scale(), 0.85);
+        let back: Run = serde_json::from_str(&serde_json::to_string(&run).unwrap()).unwrap();
+        assert_eq!(back.case, run.case);
+        assert_eq!((back.start, back.window), (run.start, run.window));
+        assert_eq!(
+            back.in_dir(Path::new("p")).out_dir,
+            Some(PathBuf::from("p/sph-l"))
+        );
+    }
 }
