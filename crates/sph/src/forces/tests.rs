@@ -11,7 +11,20 @@ fn perturbed(jitter: f64, seed: u64) -> (physics::Case, Particles, Grid) {
     let case = physics::Case::paper()
         .with_overrides(&["sph.particle_spacing=0.004", "flow.slope=1e-9"])
         .unwrap();
-    let (mut pt, _) = crate::particles::Particles::lattice(&case, &|z| 0.3 * z);
+    let (pt, grid) = jittered(&case, &|z| 0.3 * z, jitter, seed);
+    (case, pt, grid)
+}
+
+/// The lattice of `case` with velocity u0(z), its fluid particles displaced
+/// randomly by up to `jitter` (m) and their densities by up to 1 kg/m³,
+/// sorted into cell order, and its grid.
+fn jittered(
+    case: &physics::Case,
+    u0: &dyn Fn(f64) -> f64,
+    jitter: f64,
+    seed: u64,
+) -> (Particles, Grid) {
+    let (mut pt, _) = crate::particles::Particles::lattice(case, u0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     for i in 0..pt.len() {
         if pt.kind[i] == Kind::Fluid {
@@ -26,7 +39,7 @@ fn perturbed(jitter: f64, seed: u64) -> (physics::Case, Particles, Grid) {
     pt.permute(&order, &mut Vec::new());
     grid.build(&pt.x, &pt.z);
     assert!(grid.is_identity());
-    (case, pt, grid)
+    (pt, grid)
 }
 
 /// On a perturbed particle set the difference form gives zero force for
@@ -302,20 +315,7 @@ fn one_sided_drag_spreading_keeps_the_total_inside_the_zone() {
     let case = physics::Case::paper()
         .with_overrides(&["sph.particle_spacing=0.004"])
         .unwrap();
-    let (mut pt, _) = crate::particles::Particles::lattice(&case, &|z| 0.05 + 8.0 * (z + 0.008));
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    for i in 0..pt.len() {
-        if pt.kind[i] == Kind::Fluid {
-            pt.x[i] = (pt.x[i] + rng.gen_range(-0.0008..0.0008)).rem_euclid(0.2);
-            pt.z[i] += rng.gen_range(-0.0008..0.0008);
-            pt.rho[i] += rng.gen_range(-1.0..1.0);
-        }
-    }
-    let mut grid = Grid::new(0.2, -0.03, 0.11, case.support());
-    grid.build(&pt.x, &pt.z);
-    let order = grid.sorted.clone();
-    pt.permute(&order, &mut Vec::new());
-    grid.build(&pt.x, &pt.z);
+    let (pt, grid) = jittered(&case, &|z| 0.05 + 8.0 * (z + 0.008), 0.0008, 3);
     let drag = |drag_spreading| {
         let prm = Params {
             drag_spreading,
