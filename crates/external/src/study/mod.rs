@@ -8,20 +8,27 @@
 //! a bed, surface, length, spacing or unit that does not fit is an error
 //! or a warning that names it, and a run of another depth fails a gate.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use physics::{Case, TurbulenceModel};
-use serde::Serialize;
 use sph::averaging::{BinAccumulator, Sample, WindowAccumulator};
 use sph::{HistoryRow, PlaneFlux, RunOutput, RunStats};
 use verify::error::HarnessError;
 use verify::measure::{measure, sample_heights, Reference, RunResult};
-use verify::report::{Check, Report};
+use verify::report::Report;
 
 use crate::checks::{self, Findings, Geometry};
 use crate::frames::{Fluid, Frame, Layout, LayoutError, Units};
 use crate::readers::{open, Format};
 use crate::snapshot::ReadError;
+
+mod files;
+mod report;
+
+pub use files::profile_csv;
+use files::write_files;
+use report::build_report;
+pub use report::checks_of;
 
 /// Options of [`verify_external`].
 #[derive(Debug, Clone)]
@@ -372,276 +379,4 @@ fn viscous_stress(p: &mut sph::BinProfile, case: &Case) {
         p.tau_visc[k] = if g.is_finite() { mu * g } else { f64::NAN };
         p.tau_total[k] = p.tau_model[k] + p.tau_visc[k] + p.tau_reynolds[k];
     }
-}
-
-fn f4(v: f64) -> String {
-    if v.is_finite() {
-        format!("{v:.4}")
-    } else {
-        "n/a".into()
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn build_report(
-    case: &Case,
-    opts: &ExternalOptions,
-    reference: &Reference,
-    run: &RunResult,
-    geometry: &Geometry,
-    findings: &Findings,
-    notes: &[String],
-    window_snapshots: usize,
-) -> Result<Report, HarnessError> {
-    let s = &reference.steady.summary;
-    let m = &run.metrics;
-    let mut r = Report::new(format!("roughbed verify --external — {}", case.name));
-    r.setting("case", case.to_string())
-        .setting("snapshots", opts.path.display().to_string())
-        .setting("d_p (bins)", format!("{} m", case.sph.particle_spacing))
-        .setting(
-            "reference",
-            match opts.start_scale {
-                Some(sc) => format!(
-                    "the 1-D {} column; its transient from {sc} × the steady profile over the window",
-                    closure_name(case.turbulence.model)
-                ),
-                None => format!(
-                    "the steady 1-D {} column (the run's start is not known: give --start-scale S \
-                     for the transient from S × the steady profile)",
-                    closure_name(case.turbulence.model)
-                ),
-            },
-        )
-        .setting(
-            "averaging window",
-            format!(
-                "{:.3} s .. {:.3} s ({window_snapshots} snapshots)",
-                run.average_from, run.output.stats.t
-            ),
-        )
-        .setting(
-            "1-D q, U, u_surface",
-            format!(
-                "{:.5} m²/s, {:.4} m/s, {:.4} m/s",
-                s.q, s.u_mean, s.u_surface
-            ),
-        )
-        .setting(
-            "measured layout",
-            format!(
-                "{} fluid particles, surface {:.4} m, lowest particles {:.4} m, x span {:.4} m, \
-                 spacing {:.4} m",
-                geometry.fluid_particles,
-                geometry.surface,
-                geometry.bottom,
-                geometry.x_span,
-                geometry.spacing
-            ),
-        );
-    for c in checks_of(case, m, geometry) {
-        r.check(c);
-    }
-    let headers = [
-        "run",
-        "E_u",
-        "E_u whole column",
-        "largest |dev| (at z)",
-        "E_u vs 1-D transient",
-        "E_τ bins total",
-        "q/q_1d",
-        "trend",
-        "steady",
-    ];
-    let row = vec![
-        run.label.clone(),
-        f4(m.e_u),
-        f4(m.e_u_column),
-        if m.max_deviation.is_finite() {
-            format!(
-                "{:.1} % ({:.1} mm)",
-                100.0 * m.max_deviation,
-                1e3 * m.max_deviation_z
-            )
-        } else {
-            "n/a".into()
-        },
-        f4(m.e_u_transient),
-        f4(m.e_tau_bins),
-        f4(m.q_ratio),
-        format!("{:.3e}", m.trend),
-        if !m.steadiness_judged {
-            "not judged (window too short)".into()
-        } else if m.steady {
-            "yes".into()
-        } else {
-            "no".into()
-        },
-    ];
-    r.table("Run", &headers, &[row]);
-    let mut missing = vec![
-        "E_τ of the plane flux and the pressure-pair share: not measured — they need the pair \
-         forces of the run, which snapshots do not carry"
-            .to_string(),
-    ];
-    if !m.e_tau_bins.is_finite() {
-        missing.push(format!(
-            "E_τ of the bin stresses: not measured — the {} closure's modelled stress τ_xz is \
-             not in the snapshots",
-            closure_name(case.turbulence.model)
-        ));
-    }
-    r.section("Not measured", missing.join("\n\n"));
-    let mut found: Vec<String> = notes.to_vec();
-    found.extend(findings.warnings.iter().map(|w| format!("warning: {w}")));
-    r.section("Reading", found.join("\n\n"));
-    let names = verify::figures::write_external_figures(case, &opts.out_dir, reference, run)?;
-    for (file, caption) in names {
-        r.image(caption, file);
-    }
-    Ok(r)
-}
-
-/// The gates and targets of an external run: those of `verify` for the
-/// metrics snapshots give (E_u band and whole column, largest deviation,
-/// steadiness; E_τ of the bin stresses in place of the plane flux where the
-/// closure's stress is known), and the free surface at `flow.depth`.
-pub fn checks_of(case: &Case, m: &verify::measure::RunMetrics, g: &Geometry) -> Vec<Check> {
-    let name = closure_name(case.turbulence.model);
-    let mut out = Vec::new();
-    for mut c in verify::targets::verify_checks(case, m) {
-        if c.name.starts_with("E_τ plane-flux") {
-            // the gate is on the plane flux, which needs the pair forces;
-            // the bin stresses (known under the laminar closure) are
-            // reported against the same bound, as a target: roughbed's own
-            // runs do not gate them either (docs/usage.md §3.3)
-            if m.e_tau_bins.is_finite() {
-                c = Check::at_most(
-                    "E_τ bins total (viscous + resolved)",
-                    m.e_tau_bins,
-                    case.verify.e_tau,
-                )
-                .target();
-            } else {
-                continue;
-            }
-        }
-        if c.name.starts_with("pressure-pair share") {
-            continue;
-        }
-        c.name = c.name.replace(
-            "mixing length, default scheme",
-            &format!("external run, {name}"),
-        );
-        out.push(c);
-    }
-    let tol = checks::surface_tolerance(case);
-    out.push(
-        Check::at_most(
-            "|free surface − flow.depth| (m)",
-            (g.surface - case.flow.depth).abs(),
-            tol,
-        )
-        .with_detail(format!(
-            "surface {:.4} m (mean top particle + d_p/2), flow.depth {} m",
-            g.surface, case.flow.depth
-        )),
-    );
-    out
-}
-
-/// One row of the external profile.csv: the columns of `roughbed sph`'s
-/// profile.csv that snapshots can give, under the same names.
-#[derive(Debug, Default, Serialize)]
-struct ProfileRow {
-    #[serde(rename = "z_in_m", serialize_with = "physics::table::e9")]
-    z: f64,
-    #[serde(rename = "z_mean_in_m", serialize_with = "physics::table::e9")]
-    z_mean: f64,
-    #[serde(rename = "u_in_m_per_s", serialize_with = "physics::table::e9")]
-    u: f64,
-    #[serde(rename = "w_in_m_per_s", serialize_with = "physics::table::e9")]
-    w: f64,
-    #[serde(rename = "rho_in_kg_per_m3", serialize_with = "physics::table::e9")]
-    rho: f64,
-    #[serde(
-        rename = "p_in_pa",
-        skip_serializing_if = "Option::is_none",
-        serialize_with = "physics::table::e9_some"
-    )]
-    p: Option<f64>,
-    #[serde(rename = "tau_reynolds_in_pa", serialize_with = "physics::table::e9")]
-    tau_reynolds: f64,
-    #[serde(rename = "tau_visc_in_pa", serialize_with = "physics::table::e9")]
-    tau_visc: f64,
-    #[serde(rename = "u_rms_in_m_per_s", serialize_with = "physics::table::e9")]
-    u_rms: f64,
-    #[serde(rename = "w_rms_in_m_per_s", serialize_with = "physics::table::e9")]
-    w_rms: f64,
-    samples: u64,
-}
-
-/// profile.csv of an external run (docs/usage.md §3.3).
-pub fn profile_csv(p: &sph::BinProfile) -> String {
-    let with_p = p.p.iter().any(|x| x.is_finite());
-    let rows: Vec<ProfileRow> = (0..p.z.len())
-        .map(|k| ProfileRow {
-            z: p.z[k],
-            z_mean: p.z_mean[k],
-            u: p.u[k],
-            w: p.w[k],
-            rho: p.rho[k],
-            p: with_p.then_some(p.p[k]),
-            tau_reynolds: p.tau_reynolds[k],
-            tau_visc: p.tau_visc[k],
-            u_rms: p.u_rms[k],
-            w_rms: p.w_rms[k],
-            samples: p.samples[k],
-        })
-        .collect();
-    physics::table::to_csv(&rows)
-}
-
-fn write(path: &Path, text: &str) -> Result<(), HarnessError> {
-    physics::io::atomic_write(path, text.as_bytes()).map_err(|source| HarnessError::Io {
-        path: path.display().to_string(),
-        source,
-    })
-}
-
-fn write_files(
-    dir: &Path,
-    case: &Case,
-    reference: &Reference,
-    run: &RunResult,
-    report: &Report,
-    findings: &Findings,
-) -> Result<(), HarnessError> {
-    let out = &run.output;
-    write(&dir.join("profile.csv"), &profile_csv(&out.profile))?;
-    write(
-        &dir.join("windows.csv"),
-        &sph::windows_csv(&out.windows, &out.profile.z, out.stats.t),
-    )?;
-    write(&dir.join("history.csv"), &sph::history_csv(&out.history))?;
-    write(&dir.join("report.md"), &report.to_markdown())?;
-    let summary = serde_json::json!({
-        "case": case.name,
-        "passed": report.passed(),
-        "failures": report.reasons(),
-        "warnings": findings.warnings,
-        "source": run.label,
-        "average_from": run.average_from,
-        "t_end": out.stats.t,
-        "snapshots": out.stats.steps,
-        "fluid_particles": out.stats.fluid_particles,
-        "q_1d": reference.steady.summary.q,
-        "q_mean": out.q_mean,
-        "metrics": run.metrics,
-        "units": verify::studies::summary_units(),
-    });
-    write(
-        &dir.join("summary.json"),
-        &serde_json::to_string_pretty(&summary).expect("serialisable"),
-    )
 }
