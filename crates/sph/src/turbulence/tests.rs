@@ -3,7 +3,7 @@
 
 use super::transport::sums;
 use super::*;
-use crate::kernel::WendlandC2;
+use crate::kernel::{Kernel, WendlandC2};
 use crate::lanes::Portable;
 use crate::particles::Kind;
 use crate::solver::Solver;
