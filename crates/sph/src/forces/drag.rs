@@ -40,13 +40,13 @@ pub fn pass_drag<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, f: 
         f.drag = drag;
         return;
     }
-    let in_zone = |a: usize| pt.kind[a] == Kind::Fluid && prm.drag.in_zone(pt.z[a]);
-    let w0 = k.w(0.0);
     if prm.drag_spreading == DragSpreading::ZoneVelocity {
         zone_velocity(k, prm, grid, pt, f, &mut drag);
         f.drag = drag;
         return;
     }
+    let in_zone = |a: usize| pt.kind[a] == Kind::Fluid && prm.drag.in_zone(pt.z[a]);
+    let w0 = k.w(0.0);
     // V_a of the zone's particles (0 elsewhere), then m_b τ_d,b/ρ_b / S_b
     let mut zone = std::mem::take(&mut f.zone);
     padded(&mut zone, n, 0.0);
