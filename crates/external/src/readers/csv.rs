@@ -258,23 +258,11 @@ pub fn open_file(path: &Path) -> Result<Series, ReadError> {
 }
 
 /// Several CSV files, one snapshot each (ordered by the number in the name).
-pub fn open_files(mut files: Vec<PathBuf>) -> Result<Series, ReadError> {
-    super::sort_numbered(&mut files);
+pub fn open_files(files: Vec<PathBuf>) -> Result<Series, ReadError> {
     if files.len() == 1 {
         return open_file(&files[0]);
     }
-    Ok(Series {
-        format: Format::Csv,
-        entries: files
-            .into_iter()
-            .map(|path| Entry {
-                path,
-                index: 0,
-                time: None,
-            })
-            .collect(),
-        notes: vec![],
-    })
+    Ok(super::numbered_series_single(files, Format::Csv))
 }
 
 fn check_columns(path: &Path, t: &Table) -> Result<[Option<usize>; 3], ReadError> {

@@ -185,7 +185,7 @@ fn no_files(dir: &Path, what: &str) -> ReadError {
     ReadError::Input(format!("{}: no snapshot files of {what}", dir.display()))
 }
 
-fn numbered_series_single(mut files: Vec<PathBuf>, format: Format) -> Series {
+pub(crate) fn numbered_series_single(mut files: Vec<PathBuf>, format: Format) -> Series {
     sort_numbered(&mut files);
     Series {
         format,

@@ -30,7 +30,9 @@ pub(crate) use arrays::{
     assemble, dualsphysics_type, kinds_from_codes, malformed, parse_num, read_bytes, roughbed_kind,
     KindHint, Named,
 };
-pub(crate) use files::{ext_of, number_in_name, prefix_of, sibling_bodies, sort_numbered};
+pub(crate) use files::{
+    ext_of, number_in_name, numbered_series_single, prefix_of, sibling_bodies, sort_numbered,
+};
 use files::{file_name, is_sphysics_part, open_dir};
 
 /// The snapshot formats.
