@@ -146,14 +146,7 @@ pub fn load(path: &Path, bodies: bool) -> Result<Snapshot, ReadError> {
             "not UTF-8 XML outside <AppendedData>",
         )
     })?;
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
-        let p = e.pos();
-        malformed(
-            path,
-            format!("line {}, column {}", p.row, p.col),
-            format!("XML: {e}"),
-        )
-    })?;
+    let doc = parse_xml(path, text)?;
     let root = doc.root_element();
     if root.tag_name().name() != "VTKFile" {
         return Err(malformed(
@@ -349,18 +342,24 @@ fn body_label(path: &Path) -> String {
         .to_string()
 }
 
-/// The snapshots of a `.pvd` collection.
-pub fn open_pvd(path: &Path) -> Result<Series, ReadError> {
-    let bytes = read_bytes(path)?;
-    let text = String::from_utf8(bytes).map_err(|_| malformed(path, "byte 0", "not UTF-8 XML"))?;
-    let doc = roxmltree::Document::parse(&text).map_err(|e| {
+/// The XML document of `text`, read from `path`; a parse error names its
+/// line and column.
+fn parse_xml<'a>(path: &Path, text: &'a str) -> Result<roxmltree::Document<'a>, ReadError> {
+    roxmltree::Document::parse(text).map_err(|e| {
         let p = e.pos();
         malformed(
             path,
             format!("line {}, column {}", p.row, p.col),
             format!("XML: {e}"),
         )
-    })?;
+    })
+}
+
+/// The snapshots of a `.pvd` collection.
+pub fn open_pvd(path: &Path) -> Result<Series, ReadError> {
+    let bytes = read_bytes(path)?;
+    let text = String::from_utf8(bytes).map_err(|_| malformed(path, "byte 0", "not UTF-8 XML"))?;
+    let doc = parse_xml(path, &text)?;
     let root = doc.root_element();
     if root.attribute("type") != Some("Collection") {
         return Err(malformed(
