@@ -252,6 +252,18 @@ impl Report {
         self
     }
 
+    /// Add the 1-D reference's discharge, mean velocity and surface
+    /// velocity as a setting row.
+    pub fn reference_flow(&mut self, s: &column::Summary) -> &mut Report {
+        self.setting(
+            "1-D q, U, u_surface",
+            format!(
+                "{:.5} m²/s, {:.4} m/s, {:.4} m/s",
+                s.q, s.u_mean, s.u_surface
+            ),
+        )
+    }
+
     /// Add a tolerance check to the metrics table.
     pub fn check(&mut self, check: Check) -> &mut Report {
         self.rows.push(Row::Check(check));

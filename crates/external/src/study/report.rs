@@ -29,7 +29,6 @@ pub(super) fn build_report(
     notes: &[String],
     window_snapshots: usize,
 ) -> Result<Report, HarnessError> {
-    let s = &reference.steady.summary;
     let m = &run.metrics;
     let mut r = Report::new(format!("roughbed verify --external — {}", case.name));
     r.setting("case", case.to_string())
@@ -56,13 +55,7 @@ pub(super) fn build_report(
                 run.average_from, run.output.stats.t
             ),
         )
-        .setting(
-            "1-D q, U, u_surface",
-            format!(
-                "{:.5} m²/s, {:.4} m/s, {:.4} m/s",
-                s.q, s.u_mean, s.u_surface
-            ),
-        )
+        .reference_flow(&reference.steady.summary)
         .setting(
             "measured layout",
             format!(

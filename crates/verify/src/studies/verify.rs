@@ -235,7 +235,6 @@ fn build_report(
         runs,
         ..
     } = *c;
-    let s = &reference.steady.summary;
     let mut r = Report::new(format!("roughbed verify — {}", case.name));
     let first = &runs[0];
     r.setting("case", case.to_string())
@@ -269,13 +268,7 @@ fn build_report(
                 first.average_from, first.output.stats.t
             ),
         )
-        .setting(
-            "1-D q, U, u_surface",
-            format!(
-                "{:.5} m²/s, {:.4} m/s, {:.4} m/s",
-                s.q, s.u_mean, s.u_surface
-            ),
-        )
+        .reference_flow(&reference.steady.summary)
         .setting(wall_label, format!("{wall_seconds:.1} s"));
     for c in verify_checks(case, &first.metrics) {
         r.check(c);
