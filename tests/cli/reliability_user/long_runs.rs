@@ -10,19 +10,7 @@ use crate::util::{rejects, run, stderr, tmp};
 #[test]
 fn an_sph_run_states_its_cost_and_refuses_what_the_machine_cannot_hold() {
     let d = tmp("relu-cost");
-    let o = run(&[
-        "sph",
-        "--set",
-        "sph.particle_spacing=0.004",
-        "--init",
-        "rest",
-        "--t-end",
-        "0.01",
-        "--threads",
-        "1",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
+    let o = run(&super::sph_args(&d, "0.01"));
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     // 50 columns x (15 fluid + 4 wall rows): the count the run reports
@@ -59,19 +47,7 @@ fn plain_progress_lines_when_stderr_is_not_a_terminal() {
     let d = tmp("relu-plain");
     let o = crate::util::roughbed()
         .env("ROUGHBED_PROGRESS_SECONDS", "0")
-        .args([
-            "sph",
-            "--set",
-            "sph.particle_spacing=0.004",
-            "--init",
-            "rest",
-            "--t-end",
-            "0.5",
-            "--threads",
-            "1",
-            "--out",
-            d.to_str().unwrap(),
-        ])
+        .args(super::sph_args(&d, "0.5"))
         .output()
         .unwrap();
     let err = stderr(&o);

@@ -18,3 +18,21 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
+
+/// The arguments of a short paper-case SPH run: 4 mm, from rest, to
+/// `t_end` (s), one thread, into `out`.
+fn sph_args<'a>(out: &'a Path, t_end: &'a str) -> Vec<&'a str> {
+    vec![
+        "sph",
+        "--set",
+        "sph.particle_spacing=0.004",
+        "--init",
+        "rest",
+        "--t-end",
+        t_end,
+        "--threads",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]
+}

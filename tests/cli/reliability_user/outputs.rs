@@ -9,20 +9,8 @@ use crate::util::{read, rejects, run, stderr, tmp, tmp_dir};
 
 /// A very short paper-case SPH run (4 mm, from rest, 0.01 s) into `out`.
 fn short_sph(out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "sph",
-        "-q",
-        "--set",
-        "sph.particle_spacing=0.004",
-        "--init",
-        "rest",
-        "--t-end",
-        "0.01",
-        "--threads",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let mut args = super::sph_args(out, "0.01");
+    args.push("-q");
     args.extend_from_slice(extra);
     run(&args)
 }
