@@ -108,10 +108,7 @@ fn kernel_correction_exact_for_linear_field() {
         ..Params::of(&case)
     };
     let k = WendlandC2::new(prm.h);
-    let mut f = Fields::default();
-    prepare(&pt, &mut f);
-    pass_wall(k, &prm, &grid, &pt, &mut f);
-    pass_a(k, &prm, &grid, &pt, &mut f);
+    let f = evaluate(k, &prm, &grid, &pt, false);
     let (mut worst_c, mut worst_plain): (f64, f64) = (0.0, 0.0);
     let (mut deep, mut whole) = (0, 0);
     for a in 0..pt.len() {
@@ -215,13 +212,22 @@ fn kernel_correction_fades_continuously() {
     assert_eq!(at(hi), [m[2] / d, -m[1] / d, m[0] / d]);
 }
 
-/// Every field of an evaluation, as bits.
-fn evaluate_bits<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles) -> Vec<u64> {
+/// The fields after the wall pass and pass A (and pass B with
+/// `momentum`) on `pt`.
+fn evaluate<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles, momentum: bool) -> Fields {
     let mut f = Fields::default();
     prepare(pt, &mut f);
     pass_wall(k, prm, grid, pt, &mut f);
     pass_a(k, prm, grid, pt, &mut f);
-    pass_b(k, prm, grid, pt, &mut f);
+    if momentum {
+        pass_b(k, prm, grid, pt, &mut f);
+    }
+    f
+}
+
+/// Every field of an evaluation, as bits.
+fn evaluate_bits<K: Kernel>(k: K, prm: &Params, grid: &Grid, pt: &Particles) -> Vec<u64> {
+    let f = evaluate(k, prm, grid, pt, true);
     let mut v: Vec<f64> = Vec::new();
     for a in 0..pt.len() {
         let r = f.a[a];
@@ -284,11 +290,7 @@ fn passes_agree_across_lanes_threads_and_a_plain_sum() {
         // Dρ/Dt against a plain pair loop (same terms, other order)
         let k = WendlandC2::new(prm.h);
         if kernel == "wendland" && drag_spreading == DragSpreading::Point {
-            let mut f = Fields::default();
-            prepare(&pt, &mut f);
-            pass_wall(k, &prm, &grid, &pt, &mut f);
-            pass_a(k, &prm, &grid, &pt, &mut f);
-            pass_b(k, &prm, &grid, &pt, &mut f);
+            let f = evaluate(k, &prm, &grid, &pt, true);
             for a in (0..pt.len()).filter(|&a| pt.kind[a] == Kind::Fluid) {
                 let (mut ax, mut az) = (0.0, 0.0);
                 grid.for_each_neighbour(a, &pt.x, &pt.z, |b, dx, dz, r| {
@@ -321,12 +323,7 @@ fn one_sided_drag_spreading_keeps_the_total_inside_the_zone() {
             drag_spreading,
             ..Params::of(&case)
         };
-        let k = WendlandC2::new(prm.h);
-        let mut f = Fields::default();
-        prepare(&pt, &mut f);
-        pass_wall(k, &prm, &grid, &pt, &mut f);
-        pass_a(k, &prm, &grid, &pt, &mut f);
-        f.drag
+        evaluate(WendlandC2::new(prm.h), &prm, &grid, &pt, false).drag
     };
     let (point, spread) = (drag(DragSpreading::Point), drag(DragSpreading::OneSided));
     let total = |d: &[f64]| (0..pt.len()).map(|a| pt.mass[a] * d[a]).sum::<f64>();
