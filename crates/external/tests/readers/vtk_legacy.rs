@@ -21,35 +21,18 @@ pub(crate) fn legacy(binary: bool) -> Vec<u8> {
         &b"ASCII\n"[..]
     });
     s.extend(b"DATASET POLYDATA\nPOINTS 3 float\n");
-    let f32s = |s: &mut Vec<u8>, v: &[f32]| {
-        if binary {
-            for x in v {
-                s.extend(x.to_be_bytes());
-            }
-        } else {
-            s.extend(
-                v.iter()
-                    .map(|x| format!("{x} "))
-                    .collect::<String>()
-                    .bytes(),
-            );
-        }
+    // one array: big-endian values (binary) or space-separated text, then a newline
+    let put = |s: &mut Vec<u8>, be: Vec<u8>, text: String| {
+        s.extend(if binary { be } else { text.into_bytes() });
         s.push(b'\n');
     };
+    let f32s = |s: &mut Vec<u8>, v: &[f32]| {
+        let be = v.iter().flat_map(|x| x.to_be_bytes()).collect();
+        put(s, be, v.iter().map(|x| format!("{x} ")).collect());
+    };
     let i32s = |s: &mut Vec<u8>, v: &[i32]| {
-        if binary {
-            for x in v {
-                s.extend(x.to_be_bytes());
-            }
-        } else {
-            s.extend(
-                v.iter()
-                    .map(|x| format!("{x} "))
-                    .collect::<String>()
-                    .bytes(),
-            );
-        }
-        s.push(b'\n');
+        let be = v.iter().flat_map(|x| x.to_be_bytes()).collect();
+        put(s, be, v.iter().map(|x| format!("{x} ")).collect());
     };
     f32s(&mut s, &pos.concat());
     s.extend(b"VERTICES 3 6\n");
@@ -61,19 +44,8 @@ pub(crate) fn legacy(binary: bool) -> Vec<u8> {
     s.extend(b"Rhop 1 3 float\n");
     f32s(&mut s, &rhop);
     s.extend(b"Type 1 3 short\n");
-    if binary {
-        for x in ty {
-            s.extend(x.to_be_bytes());
-        }
-    } else {
-        s.extend(
-            ty.iter()
-                .map(|x| format!("{x} "))
-                .collect::<String>()
-                .bytes(),
-        );
-    }
-    s.push(b'\n');
+    let be = ty.iter().flat_map(|x| x.to_be_bytes()).collect();
+    put(&mut s, be, ty.iter().map(|x| format!("{x} ")).collect());
     s
 }
 
